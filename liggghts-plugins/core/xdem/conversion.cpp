@@ -10,6 +10,7 @@
 #include "thermal_solver.h"
 #include "thermal_solver_impl.h"
 #include "pore_transport.h"
+#include "transfer_correlations.h"
 
 #include <algorithm>
 #include <cstdio>
@@ -62,16 +63,10 @@ void ConversionSettings::validate() const {
     throw std::invalid_argument("permeability = " + fmt(permeability) + " must be >= 0 (m2)");
   if (!(gas_viscosity > 0.0) || !std::isfinite(gas_viscosity))
     throw std::invalid_argument("gas_viscosity = " + fmt(gas_viscosity) + " must be > 0 (Pa s)");
+  if (!(forchheimer >= 0.0) || !std::isfinite(forchheimer))
+    throw std::invalid_argument("forchheimer = " + fmt(forchheimer) + " must be >= 0 (1/m)");
   if (!(max_porosity > 0.0 && max_porosity < 1.0))
     throw std::invalid_argument("max_porosity must be in (0, 1)");
-}
-
-double stefan_correction(double a0, double blowing) {
-  if (!(a0 > 0.0)) return a0;
-  const double x = blowing / a0;
-  if (std::fabs(x) < 1e-6) return a0 * (1.0 - 0.5 * x + x * x / 12.0);
-  if (x > 700.0) return 0.0;
-  return a0 * x / std::expm1(x);
 }
 
 struct ThermalSolver::Tally {
@@ -472,8 +467,14 @@ void ThermalSolver::pore_gas(Particle& p, double* T, double* Y, double h, Work& 
         mol += q / sp[gases[g]].molar_mass;
       }
     if (m > 0.0) {
-      pc = darcy_pressure(int(geometry_), p.R, p.nc, S.data(), T, conversion_.permeability, conversion_.gas_viscosity,
-                          m / mol, conversion_.pressure);
+      std::vector<double> eps(p.nc), M(p.nc, m / mol);
+      for (int c = 0; c < p.nc; ++c) eps[c] = porosity(Y + c * ns);
+      PoreFlowModel model;
+      model.permeability = conversion_.permeability;
+      model.viscosity = conversion_.gas_viscosity;
+      model.forchheimer = conversion_.forchheimer;
+      pc = solve_pore_flow(int(geometry_), p.R, p.nc, S.data(), T, eps.data(), M.data(), nullptr, 0.0,
+                           conversion_.pressure, model).p;
       w.overpressure = std::max(w.overpressure, pc[0] - conversion_.pressure);
     }
   }

@@ -60,12 +60,10 @@ struct ConversionSettings {
   double min_radius = 1e-6;         // m: surface reactions (shrinking) stop at this radius
   double permeability = 0.0;        // m^2: > 0 = pore pressure from steady Darcy flow (eq. 1-2), 0 = uniform 'pressure'
   double gas_viscosity = 3e-5;      // Pa s, pore gas (Darcy)
+  double forchheimer = 0.0;         // 1/m, inertial term C of eq. 2 (with permeability > 0)
   void validate() const;
 };
 
-// Stefan correction (eq. 14-15): coefficient0 * x / (exp(x) - 1), x = blowing / coefficient0,
-// blowing = m'' c_p (heat) or m''/rho_g (mass); the limit 1 - x/2 + x^2/12 for small |x|.
-double stefan_correction(double coefficient0, double blowing);
 
 // Surface conditions and sources, one entry per particle.  nullptr = 0.
 struct ThermalLoads {
