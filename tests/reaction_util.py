@@ -42,7 +42,8 @@ def balances(d):
     released = sum(v for k, v in d.items() if k.startswith("released_"))
     scale_E = max(np.abs(E).max(), np.abs(Q).max(), 1e-300)
     e_err = np.abs(E - E[0] - Q).max() / scale_E
-    m_err = np.abs(d["mass"] + released - d["mass"][0]).max() / d["mass"][0]
+    held = d["pore_gas_mass"] if "pore_gas_mass" in d else 0.0  # resolved pore gas: mechanism gases in the pores
+    m_err = np.abs(d["mass"] + held + released - d["mass"][0] - (held[0] if "pore_gas_mass" in d else 0.0)).max() / d["mass"][0]
     return e_err, m_err
 
 

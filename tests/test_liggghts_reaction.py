@@ -26,9 +26,10 @@ class LiggghtsReaction(unittest.TestCase):
     def tearDownClass(cls):
         shutil.rmtree(cls.tmp, ignore_errors=True)
 
-    def react(self, name, restart_in="settled.restart", px=1, every=7, nsteps=3000, np_ranks=1):
+    def react(self, name, restart_in="settled.restart", px=1, every=7, nsteps=3000, np_ranks=1, extra=None):
         v = {"restart_in": restart_in, "px": px, "every": every, "nsteps": nsteps,
              "dumpfile": name + ".dump", "restart_out": name + ".restart"}
+        v.update(extra or {})
         _, screen = run_liggghts(REACT, self.tmp, v, np_ranks=np_ranks)
         names, data = read_dump_last(os.path.join(self.tmp, name + ".dump"))
         return names, data, read_thermo(screen)
@@ -67,6 +68,37 @@ class LiggghtsReaction(unittest.TestCase):
         for k in ("xc", "xc[9]", "xc[10]", "xc[11]"):
             self.assertAlmostEqual(tf[-1][k] / tc[-1][k], 1.0, delta=1e-12, msg=k)
 
+    def test_resolved_pore_gas_ranks_restart_balances(self):
+        # Resolved pore gas (Darcy-Forchheimer, diffusion, ambient vapour diffusing in): the
+        # per-particle pore state migrates and restarts; 1 vs 2 ranks; mass incl. the gas held.
+        opts = {"pore_opts": "pore_gas resolved pore_permeability 1e-14 pore_forchheimer 1e5 "
+                             "ambient_mass_fraction vapour 0.05", "held_expr": "f_xc[16]"}
+        _, a, ta = self.react("p1", extra=opts)
+        _, b, tb = self.react("p2", px=2, np_ranks=2, extra=opts)
+        scale = np.abs(a).max(axis=0) + 1e-300
+        self.assertLess((np.abs(a - b) / scale).max(), 1e-12)
+        for k in ("xc", "xc[9]", "xc[10]", "xc[14]", "msum", "held"):
+            self.assertAlmostEqual(ta[-1][k] / tb[-1][k], 1.0, delta=1e-12, msg=k)
+        held = np.array([r["held"] for r in ta])
+        released = np.array([r["xc[9]"] for r in ta])
+        msum = np.array([r["msum"] for r in ta])
+        self.assertGreater(held.max(), 0.0)
+        self.assertLess(np.abs(msum[1:] + released[1:] + held[1:] - msum[1] - released[1] - held[1]).max()
+                        / msum[0], 1e-12)
+        E = np.array([r["xc"] for r in ta])
+        Q = np.array([r["xc[2]"] + r["xc[3]"] + r["xc[4]"] + r["xc[5]"] - r["xc[10]"] - r["xc[11]"] for r in ta])
+        self.assertLess(np.abs(E - E[0] - Q).max() / np.abs(Q).max(), 1e-10)
+        # Restart in the middle continues exactly (pore state in the restart file).
+        self.react("pfirst", nsteps=1500, extra=opts)
+        _, c, tc = self.react("psecond", restart_in="pfirst.restart", nsteps=1500, extra=opts)
+        self.assertLess((np.abs(a - c) / scale).max(), 1e-13)
+        self.assertAlmostEqual(ta[-1]["held"] / tc[-1]["held"], 1.0, delta=1e-12)
+        # Diffusion lets more tar escape uncracked than the quasi-steady plug flow.
+        _, _, tq = self.react("pq")
+        self.assertGreater(ta[-1]["xc[14]"], 0.0)
+        print("resolved pores: tar released %.4e vs quasi-steady %.4e; gas held max %.2e kg" % (
+            ta[-1]["xc[14]"], tq[-1]["xc[14]"], held.max()))
+
     def test_moving_converting_particles_stay_stable(self):
         _, screen = run_liggghts(os.path.join(INPUTS, "in.react_motion"), self.tmp,
                                  {"restart_in": "settled.restart"})
@@ -88,7 +120,14 @@ class LiggghtsReaction(unittest.TestCase):
                             ("mechanism gronli density 700 mechanism_line \"reaction k wood -> coal A 1 Ea 1 dh 0\"",
                              ("coal",)),
                             ("mechanism gronli density 700 species_tolerance 0", ("species_tolerance",)),
-                            ("mechanism gronli density 700 pore_gas maybe", ("pore_gas",))):
+                            ("mechanism gronli density 700 pore_gas maybe", ("pore_gas", "resolved")),
+                            ("mechanism gronli density 700 pore_tortuosity 2", ("pore_tortuosity", "resolved")),
+                            ("mechanism gronli density 700 pore_gas resolved ambient_mass_fraction coal 0.1",
+                             ("coal",)),
+                            ("mechanism gronli density 700 pore_gas resolved ambient_mass_fraction tar 1.5",
+                             ("ambient",)),
+                            ("mechanism gronli density 700 pore_gas resolved pore_tortuosity 0.5",
+                             ("tortuosity",))):
             path = os.path.join(self.tmp, "in.bad")
             with open(path, "w") as f:
                 f.write(base % opts)

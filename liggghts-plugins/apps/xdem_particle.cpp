@@ -94,6 +94,7 @@ struct Conversion {
   xdem::Mechanism mechanism;
   xdem::ConversionSettings settings;
   std::vector<double> composition;  // initial partial densities of the condensed species, kg/m3
+  double mass_transfer = -1.0;      // m/s, beta0 (resolved pore gas); < 0: Sh = 2
 };
 
 struct Case {
@@ -117,7 +118,9 @@ bool flag(const json& obj, const std::string& where, const std::string& key, boo
 void read_conversion(const json& v, Case& c) {
   const std::string W = "conversion";
   check_keys(v, W, {"mechanism", "char_yield", "statements", "composition", "moisture", "species_tolerance",
-                    "stefan_correction", "pore_gas", "pressure", "min_radius", "permeability", "gas_viscosity"});
+                    "stefan_correction", "pore_gas", "pressure", "min_radius", "permeability", "gas_viscosity",
+                    "forchheimer", "diffusivity", "tortuosity", "ambient_molar_mass", "ambient_mass_fractions",
+                    "mass_transfer_coefficient", "pore_skip"});
   Conversion& cv = c.conv;
   cv.on = true;
   const std::string spec = text(v, W, "mechanism", true);
@@ -184,7 +187,41 @@ void read_conversion(const json& v, Case& c) {
   cv.settings.permeability = number(v, W, "permeability", false, cv.settings.permeability);
   cv.settings.gas_viscosity = number(v, W, "gas_viscosity", false, cv.settings.gas_viscosity);
   cv.settings.stefan_correction = flag(v, W, "stefan_correction", true);
-  cv.settings.pore_gas = flag(v, W, "pore_gas", true);
+  cv.settings.forchheimer = number(v, W, "forchheimer", false, cv.settings.forchheimer);
+  cv.settings.diffusivity = number(v, W, "diffusivity", false, cv.settings.diffusivity);
+  cv.settings.tortuosity = number(v, W, "tortuosity", false, cv.settings.tortuosity);
+  cv.settings.ambient_molar_mass = number(v, W, "ambient_molar_mass", false, cv.settings.ambient_molar_mass);
+  cv.settings.pore_skip = number(v, W, "pore_skip", false, cv.settings.pore_skip);
+  cv.mass_transfer = number(v, W, "mass_transfer_coefficient", false, -1.0);
+  if (v.contains("pore_gas")) {
+    const json& pg = v.at("pore_gas");
+    try {
+      if (pg.is_boolean()) cv.settings.pore_gas = pg.get<bool>() ? xdem::PoreGas::quasi_steady : xdem::PoreGas::off;
+      else if (pg.is_string()) cv.settings.pore_gas = xdem::parse_pore_gas(pg.get<std::string>());
+      else throw std::invalid_argument("must be true, false, \"quasi_steady\", \"resolved\" or \"off\"");
+    } catch (const std::invalid_argument& e) {
+      throw InputError(std::string("'conversion.pore_gas': ") + e.what());
+    }
+  }
+  if (v.contains("ambient_mass_fractions")) {
+    const json& af = v.at("ambient_mass_fractions");
+    if (!af.is_object()) throw InputError("'conversion.ambient_mass_fractions' must be an object {gas species: mass fraction}");
+    cv.settings.ambient_fractions.assign(cv.mechanism.gases().size(), 0.0);
+    for (auto it = af.begin(); it != af.end(); ++it) {
+      const int s = cv.mechanism.find(it.key());
+      if (s < 0 || cv.mechanism.gas_index(s) < 0)
+        throw InputError("'conversion.ambient_mass_fractions." + it.key() + "': not a gas species of the mechanism");
+      if (!it.value().is_number()) throw InputError("'conversion.ambient_mass_fractions." + it.key() + "' must be a number");
+      cv.settings.ambient_fractions[cv.mechanism.gas_index(s)] = it.value().get<double>();
+    }
+  }
+  if (cv.settings.pore_gas != xdem::PoreGas::resolved &&
+      (v.contains("diffusivity") || v.contains("tortuosity") || v.contains("ambient_molar_mass") ||
+       v.contains("ambient_mass_fractions") || v.contains("mass_transfer_coefficient") || v.contains("pore_skip")))
+    throw InputError("'conversion': diffusivity, tortuosity, ambient_molar_mass, ambient_mass_fractions, "
+                     "mass_transfer_coefficient and pore_skip apply only with \"pore_gas\": \"resolved\"");
+  if (cv.mass_transfer != -1.0 && !(cv.mass_transfer >= 0.0))
+    throw InputError("'conversion.mass_transfer_coefficient' must be >= 0 (m/s)");
   try {
     cv.settings.validate();
   } catch (const std::invalid_argument& e) {
@@ -432,9 +469,15 @@ int main(int argc, char** argv) {
     st.radius = &R;
     st.density = &rho;
     st.step_hint = &hint;
+    std::vector<double> pore(std::size_t(N) * solver.pore_components(), 0.0);
     if (c.conv.on) {
       st.species = Y.data();
       st.blowing = &blowing;
+      if (solver.pore_components()) {
+        solver.initial_pore_gas(T.data(), Y.data(), pore.data());
+        st.pore = pore.data();
+        if (c.conv.mass_transfer >= 0.0) loads.mass_transfer = &c.conv.mass_transfer;
+      }
     }
     std::vector<double> gas(ng, 0.0), gas_total(ng, 0.0);
     double hrel = 0.0, qreac = 0.0, m_now = 0.0, Hrel = 0.0, Qreac = 0.0;
@@ -449,6 +492,8 @@ int main(int argc, char** argv) {
     cx.radius = &R;  // shrinking particles: the radius follows (surface reactions)
     double dp_now = 0.0, dp_max = 0.0;
     cx.overpressure = &dp_now;
+    double pore_mass = 0.0;
+    cx.pore_gas_mass = &pore_mass;
     double qc, qr, qs, qv, Ts, bi;
     int lumped, sub;
     xdem::ThermalExchange ex;
@@ -467,7 +512,7 @@ int main(int argc, char** argv) {
     const auto& mech = solver.mechanism();
     for (int s = 0; s < ns; ++s) std::fprintf(f, ",m_%s", mech.species()[mech.condensed()[s]].name.c_str());
     for (int g = 0; g < ng; ++g) std::fprintf(f, ",released_%s", mech.species()[mech.gases()[g]].name.c_str());
-    if (c.conv.on) std::fprintf(f, ",Q_reaction,H_released,release_rate,pore_gas_steps,radius");
+    if (c.conv.on) std::fprintf(f, ",Q_reaction,H_released,release_rate,pore_gas_steps,radius,pore_gas_mass");
     std::fprintf(f, "\n");
     double last_t = 0.0, last_released = 0.0;
     double Qc = 0, Qr = 0, Qs = 0, Qv = 0;
@@ -489,7 +534,8 @@ int main(int argc, char** argv) {
           released += gas_total[g];
         }
         const double rate = t > last_t ? (released - last_released) / (t - last_t) : 0.0;
-        std::fprintf(f, ",%.15g,%.15g,%.10g,%ld,%.15g\n", Qreac, Hrel, rate, pore_total, R);
+        std::fprintf(f, ",%.15g,%.15g,%.10g,%ld,%.15g,%.15g\n", Qreac, Hrel, rate, pore_total, R,
+                     solver.pore_components() ? solver.pore_gas_mass(pore.data(), R) : 0.0);
         last_t = t;
         last_released = released;
       }
@@ -552,6 +598,7 @@ int main(int argc, char** argv) {
       summary["mechanism"] = solver.mechanism().summary();
       summary["pore_gas_steps"] = pore_total;
       summary["pore_overpressure_max"] = dp_max;
+      summary["pore_gas"] = xdem::to_string(c.conv.settings.pore_gas);
       summary["mass_final"] = solver.mass(Y.data(), R);
       json rel = json::object();
       for (int g = 0; g < ng; ++g) rel[solver.mechanism().species()[solver.mechanism().gases()[g]].name] = gas_total[g];

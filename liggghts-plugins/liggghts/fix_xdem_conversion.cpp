@@ -51,6 +51,8 @@ FixXdemConversion::FixXdemConversion(LAMMPS* lmp, int narg, char** arg)
   double char_yield = 0.0, moisture = 0.0;
   std::vector<std::string> mech_lines;
   xdem::ConversionSettings conv;
+  std::vector<std::string> resolved_only;                   // keywords that need 'pore_gas resolved'
+  std::vector<std::pair<std::string, double>> ambient;      // ambient_mass_fraction NAME Y
   material_.density = 1.0;  // unused unless 'density' is given: each particle's rmass/volume is its density
   int iarg = 3;
   auto need = [&](int n, const char* kw) {
@@ -183,14 +185,47 @@ FixXdemConversion::FixXdemConversion(LAMMPS* lmp, int narg, char** arg)
     } else if (!strcmp(kw, "pore_pressure")) {
       conv.pressure = parse_number(kw, one());
       iarg += 2;
-    } else if (!strcmp(kw, "stefan_correction") || !strcmp(kw, "pore_gas") || !strcmp(kw, "update_mass") ||
-               !strcmp(kw, "update_radius")) {
+    } else if (!strcmp(kw, "pore_gas")) {
+      try {
+        conv.pore_gas = xdem::parse_pore_gas(one());
+      } catch (const std::invalid_argument& e) {
+        error->fix_error(FLERR, this, e.what());
+      }
+      iarg += 2;
+    } else if (!strcmp(kw, "pore_diffusivity")) {
+      conv.diffusivity = parse_number(kw, one());
+      resolved_only.push_back(kw);
+      iarg += 2;
+    } else if (!strcmp(kw, "pore_tortuosity")) {
+      conv.tortuosity = parse_number(kw, one());
+      resolved_only.push_back(kw);
+      iarg += 2;
+    } else if (!strcmp(kw, "pore_forchheimer")) {
+      conv.forchheimer = parse_number(kw, one());
+      iarg += 2;
+    } else if (!strcmp(kw, "pore_skip")) {
+      conv.pore_skip = parse_number(kw, one());
+      resolved_only.push_back(kw);
+      iarg += 2;
+    } else if (!strcmp(kw, "ambient_molar_mass")) {
+      conv.ambient_molar_mass = parse_number(kw, one());
+      resolved_only.push_back(kw);
+      iarg += 2;
+    } else if (!strcmp(kw, "ambient_mass_fraction")) {
+      need(2, kw);
+      ambient.emplace_back(arg[iarg + 1], parse_number(kw, arg[iarg + 2]));
+      resolved_only.push_back(kw);
+      iarg += 3;
+    } else if (!strcmp(kw, "mass_transfer_coefficient")) {
+      parse_load(beta_, kw, one());
+      resolved_only.push_back(kw);
+      iarg += 2;
+    } else if (!strcmp(kw, "stefan_correction") || !strcmp(kw, "update_mass") || !strcmp(kw, "update_radius")) {
       const char* v = one();
       if (strcmp(v, "yes") && strcmp(v, "no"))
         error->fix_error(FLERR, this, (std::string(kw) + " must be 'yes' or 'no'").c_str());
       const bool yes = !strcmp(v, "yes");
       if (!strcmp(kw, "stefan_correction")) conv.stefan_correction = yes;
-      else if (!strcmp(kw, "pore_gas")) conv.pore_gas = yes;
       else if (!strcmp(kw, "update_radius")) update_radius_ = yes;
       else update_mass_ = yes;
       iarg += 2;
@@ -270,6 +305,8 @@ FixXdemConversion::FixXdemConversion(LAMMPS* lmp, int narg, char** arg)
   if (mech_spec.empty() && (!mech_lines.empty() || char_yield != 0.0 || moisture != 0.0))
     error->fix_error(FLERR, this, "mechanism_line, char_yield and moisture need 'mechanism' (a preset or a file)");
   converting_ = !mech_spec.empty();
+  if (!resolved_only.empty() && (!converting_ || conv.pore_gas != xdem::PoreGas::resolved))
+    error->fix_error(FLERR, this, ("keyword '" + resolved_only[0] + "' needs 'mechanism' and 'pore_gas resolved'").c_str());
   if (converting_ && !density_override_)
     error->fix_error(FLERR, this, "'mechanism' needs 'density' (kg/m3, dry apparent density of new particles; rmass then follows the particle mass)");
   try {
@@ -290,6 +327,15 @@ FixXdemConversion::FixXdemConversion(LAMMPS* lmp, int narg, char** arg)
       const int wood = mech.find("wood");
       if (wood < 0 || mech.condensed_index(wood) < 0)
         error->fix_error(FLERR, this, "the mechanism needs a condensed species 'wood' (the initial solid, at 'density')");
+      if (!ambient.empty()) {
+        conv.ambient_fractions.assign(mech.gases().size(), 0.0);
+        for (const auto& a : ambient) {
+          const int s = mech.find(a.first);
+          if (s < 0 || mech.gas_index(s) < 0)
+            error->fix_error(FLERR, this, ("ambient_mass_fraction: '" + a.first + "' is not a gas species of the mechanism").c_str());
+          conv.ambient_fractions[mech.gas_index(s)] = a.second;
+        }
+      }
       composition_.assign(mech.condensed().size(), 0.0);
       composition_[mech.condensed_index(wood)] = material_.density;
       if (moisture > 0.0) {
@@ -299,6 +345,9 @@ FixXdemConversion::FixXdemConversion(LAMMPS* lmp, int narg, char** arg)
       solver_.reset(new xdem::ThermalSolver(xdem::Geometry::sphere, material_, settings_, mech, conv));
       ncond_ = solver_->ncondensed();
       ngas_ = solver_->ngas();
+      npore_ = solver_->pore_components();
+      // Without a given beta0 but with gas_velocity: Ranz-Marshall Sherwood number (core: Sh = 2 otherwise).
+      if (npore_ && !beta_.given && use_velocity_) sherwood_diffusivity_ = conv.diffusivity;
       conv_totals_.assign(ngas_ + 2, 0.0);
     } else {
       solver_.reset(new xdem::ThermalSolver(xdem::Geometry::sphere, material_, settings_));
@@ -309,7 +358,7 @@ FixXdemConversion::FixXdemConversion(LAMMPS* lmp, int narg, char** arg)
 
   if (!h5_file_.empty()) {
     const char* all[] = {"temperature", "surface_temperature", "centre_temperature", "mean_temperature", "radius",
-                         "mass", "position", "velocity", "species", "porosity", "release_rate"};
+                         "mass", "position", "velocity", "species", "porosity", "release_rate", "pore_gas"};
     if (h5_fields_.empty()) {
       h5_fields_ = {"temperature", "surface_temperature", "radius", "mass", "position"};
       if (converting_) h5_fields_.push_back("species");
@@ -320,9 +369,10 @@ FixXdemConversion::FixXdemConversion(LAMMPS* lmp, int narg, char** arg)
       if (!known)
         error->fix_error(FLERR, this, ("h5_fields: unknown field '" + f + "'; allowed: temperature, surface_temperature, "
                                        "centre_temperature, mean_temperature, radius, mass, position, velocity, species, "
-                                       "porosity, release_rate (comma-separated)").c_str());
+                                       "porosity, release_rate, pore_gas (comma-separated)").c_str());
       if (!converting_ && (f == "species" || f == "porosity" || f == "release_rate"))
         error->fix_error(FLERR, this, ("h5_fields: '" + f + "' needs a 'mechanism'").c_str());
+      if (f == "pore_gas" && !npore_) error->fix_error(FLERR, this, "h5_fields: 'pore_gas' needs 'pore_gas resolved'");
     }
   }
 
@@ -333,7 +383,7 @@ FixXdemConversion::FixXdemConversion(LAMMPS* lmp, int narg, char** arg)
   peratom_freq = 1;
   scalar_flag = 1;
   vector_flag = 1;
-  size_vector = converting_ ? 12 + ngas_ : 8;
+  size_vector = converting_ ? 12 + ngas_ + (npore_ ? 1 : 0) : 8;
   global_freq = 1;
   extscalar = 1;
   extvector = -1;
@@ -451,6 +501,7 @@ void FixXdemConversion::init() {
   resolve_load(alpha_, "heat_transfer_coefficient");
   resolve_load(G_, "incident_radiation");
   resolve_load(T_rad_, "radiation_temperature");
+  resolve_load(beta_, "mass_transfer_coefficient");
   for (Load& u : gas_u_) resolve_load(u, "gas_velocity");
   if (!h5_file_.empty()) {
     const int g = h5_group_.empty() ? igroup : group->find(h5_group_.c_str());
@@ -526,6 +577,8 @@ void FixXdemConversion::thermal_update(double interval) {
   }
   if (T_rad_.given) evaluate_load(T_rad_, w_G_);
   else evaluate_load(G_, w_G_);
+  if (beta_.given) evaluate_load(beta_, w_beta_);
+  else if (sherwood_diffusivity_ > 0.0) w_beta_.assign(nlocal, 0.0);
 
   w_alpha_.resize(nlocal);
   w_psurf_.assign(nlocal, 0.0);
@@ -552,6 +605,9 @@ void FixXdemConversion::thermal_update(double interval) {
       const double du[3] = {w_ux_[i] - v[i][0], w_uy_[i] - v[i][1], w_uz_[i] - v[i][2]};
       const double speed = std::sqrt(du[0] * du[0] + du[1] * du[1] + du[2] * du[2]);
       w_alpha_[i] = xdem::heat_transfer_coefficient(radius[i], speed, gas_, bed_voidage_);
+      if (sherwood_diffusivity_ > 0.0)
+        w_beta_[i] = xdem::mass_transfer_coefficient(radius[i], speed, gas_, solver_->pore_diffusivity(w_gasT_[i]),
+                                                     bed_voidage_);
     }
     if (interval > 0.0) {
       // Energy received from other fixes since the last update, applied as constant power.
@@ -573,7 +629,7 @@ void FixXdemConversion::thermal_update(double interval) {
   loads.incident_radiation = w_G_.data();
   loads.surface_power = w_psurf_.data();
   loads.volume_power = w_pvol_.data();
-  std::vector<double> c_gas, c_h, c_q, c_m, c_r;
+  std::vector<double> c_gas, c_h, c_q, c_m, c_r, c_held;
   std::vector<int> c_pore;
   xdem::ConversionExchange cx;
   if (converting_) {
@@ -593,6 +649,13 @@ void FixXdemConversion::thermal_update(double interval) {
     cx.q_reaction = c_q.data();
     cx.mass = c_m.data();
     cx.pore_gas_steps = c_pore.data();
+    if (npore_) {
+      st.pore = nlocal ? &rows_[0][col_pore()] : nullptr;
+      st.pore_stride = width();
+      c_held.assign(nlocal, 0.0);
+      cx.pore_gas_mass = c_held.data();
+      if (beta_.given || sherwood_diffusivity_ > 0.0) loads.mass_transfer = w_beta_.data();
+    }
   }
   xdem::ThermalExchange ex;
   ex.q_convection = w_qc_.data();
@@ -639,6 +702,7 @@ void FixXdemConversion::thermal_update(double interval) {
       conv_totals_[ngas_ + 1] += c_h[i];
       last_pore_steps_ += c_pore[i];
       o[CONV_MASS] = c_m[i];
+      if (npore_) o[CONV_NFIXED + ngas_] = c_held[i];
       if (interval > 0.0) {
         o[CONV_RATE] = rate / interval;
         o[CONV_HRATE] = c_h[i] / interval;
@@ -676,6 +740,10 @@ void FixXdemConversion::set_arrays(int i) {
     for (int k = 0; k < cells_; ++k)
       for (int c = 0; c < ncond_; ++c) row[col_species() + k * ncond_ + c] = composition_[c];
     row[col_conv() + CONV_MASS] = solver_->mass(&row[col_species()], atom->radius[i]);
+    if (npore_) {
+      solver_->initial_pore_gas(&row[col_cells()], &row[col_species()], &row[col_pore()]);
+      row[col_conv() + CONV_NFIXED + ngas_] = solver_->pore_gas_mass(&row[col_pore()], atom->radius[i]);
+    }
   }
 }
 
@@ -748,6 +816,9 @@ double FixXdemConversion::compute_vector(int n) {
     else if (n == 10) local = conv_totals_[ngas_ + 1];
     else if (n == 11) local = last_pore_steps_;
     else if (n - 12 < ngas_) local = conv_totals_[n - 12];
+    else if (npore_ && n - 12 == ngas_)  // mechanism gases held in the pores now
+      for (int i = 0; i < atom->nlocal; ++i)
+        if (atom->mask[i] & groupbit) local += rows_[i][col_conv() + CONV_NFIXED + ngas_];
     MPI_Allreduce(&local, &all, 1, MPI_DOUBLE, MPI_SUM, world);
     return all;
   }
@@ -834,6 +905,11 @@ void FixXdemConversion::h5_output() {
     else if (f == "release_rate") cols.push_back({f, ngas_, "kg/s"});
     else if (f == "species")
       for (const auto& nm : names) cols.push_back({"species/" + nm, cells_, "kg/m3"});
+    else if (f == "pore_gas") {
+      for (int g = 0; g < ngas_; ++g)
+        cols.push_back({"pore_gas/" + solver_->mechanism().species()[solver_->mechanism().gases()[g]].name, cells_, "1"});
+      cols.push_back({"pore_gas/carrier", cells_, "1"});
+    }
   }
   int width = 1;
   for (const auto& c : cols) width += c.n;
@@ -860,6 +936,14 @@ void FixXdemConversion::h5_output() {
       else if (f == "species")
         for (int c = 0; c < ncond_; ++c)
           for (int k = 0; k < cells_; ++k) rows.push_back(rows_[i][col_species() + k * ncond_ + c]);
+      else if (f == "pore_gas")  // mass fractions of the pore gas per component
+        for (int c = 0; c < npore_; ++c)
+          for (int k = 0; k < cells_; ++k) {
+            const double* P = &rows_[i][col_pore() + k * npore_];
+            double tot = 0.0;
+            for (int q = 0; q < npore_; ++q) tot += P[q];
+            rows.push_back(tot > 0.0 ? P[c] / tot : 0.0);
+          }
     }
   }
   const int nproc = comm->nprocs;

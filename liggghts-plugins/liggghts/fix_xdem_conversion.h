@@ -62,7 +62,8 @@ class FixXdemConversion : public FixPerAtomRows {
   enum { COL_TS, COL_TC, COL_TM, COL_PCONV, COL_PRAD, COL_PSURF, COL_BIOT, COL_LUMPED, NOUT };
   // Conversion outputs: mass, gas release rate, enthalpy release rate, rate per gas species.
   enum { CONV_MASS, CONV_RATE, CONV_HRATE, CONV_NFIXED };
-  int nconv_out() const { return converting_ ? CONV_NFIXED + ngas_ : 0; }
+  // (+1 with resolved pore gas: mechanism gas held in the pores)
+  int nconv_out() const { return converting_ ? CONV_NFIXED + ngas_ + (npore_ ? 1 : 0) : 0; }
   int col_cells() const { return NOUT; }
   int col_conv() const { return NOUT + cells_; }
   int col_esurf() const { return NOUT + cells_ + nconv_out(); }
@@ -70,7 +71,8 @@ class FixXdemConversion : public FixPerAtomRows {
   int col_hint() const { return col_esurf() + 2; }
   int col_species() const { return col_esurf() + 3; }          // cells x ncond partial densities
   int col_blowing() const { return col_species() + cells_ * ncond_; }
-  int width() const { return col_esurf() + 3 + (converting_ ? cells_ * ncond_ + 1 : 0); }
+  int col_pore() const { return col_blowing() + 1; }                // cells x npore_ pore-gas partial densities
+  int width() const { return col_esurf() + 3 + (converting_ ? cells_ * ncond_ + 1 + cells_ * npore_ : 0); }
 
   int cells_;
   int every_;
@@ -95,6 +97,9 @@ class FixXdemConversion : public FixPerAtomRows {
   // Conversion (optional): mechanism and initial composition.
   bool converting_ = false;
   int ncond_ = 0, ngas_ = 0;
+  int npore_ = 0;  // resolved pore gas: components per cell (gases + carrier), else 0
+  Load beta_;      // mass_transfer_coefficient (resolved pore gas)
+  double sherwood_diffusivity_ = -1.0;  // > 0: beta0 from Ranz-Marshall Sherwood with gas_velocity
   bool update_mass_ = true;
   std::vector<double> composition_;  // kg/m3 of each condensed species at insertion
   std::vector<double> conv_totals_;  // this rank's cumulative: released per gas, Q_reaction, H_released
@@ -122,7 +127,7 @@ class FixXdemConversion : public FixPerAtomRows {
   double last_update_cpu_;
 
   // Scratch per update, indexed by local atom.
-  std::vector<double> w_gasT_, w_alpha_, w_G_, w_psurf_, w_pvol_, w_density_, w_ux_, w_uy_, w_uz_;
+  std::vector<double> w_gasT_, w_alpha_, w_beta_, w_G_, w_psurf_, w_pvol_, w_density_, w_ux_, w_uy_, w_uz_;
   std::vector<double> w_qc_, w_qr_, w_qs_, w_qv_, w_ts_, w_bi_;
   std::vector<int> w_lumped_, w_sub_;
   std::vector<char> w_active_;

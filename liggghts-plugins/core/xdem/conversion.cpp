@@ -67,6 +67,31 @@ void ConversionSettings::validate() const {
     throw std::invalid_argument("forchheimer = " + fmt(forchheimer) + " must be >= 0 (1/m)");
   if (!(max_porosity > 0.0 && max_porosity < 1.0))
     throw std::invalid_argument("max_porosity must be in (0, 1)");
+  if (!(diffusivity > 0.0) || !std::isfinite(diffusivity))
+    throw std::invalid_argument("diffusivity = " + fmt(diffusivity) + " must be > 0 (m2/s)");
+  if (!(tortuosity >= 1.0) || !std::isfinite(tortuosity))
+    throw std::invalid_argument("tortuosity = " + fmt(tortuosity) + " must be >= 1");
+  if (!(ambient_molar_mass > 0.0) || !std::isfinite(ambient_molar_mass))
+    throw std::invalid_argument("ambient_molar_mass = " + fmt(ambient_molar_mass) + " must be > 0 (kg/mol)");
+  double sum = 0.0;
+  for (double y : ambient_fractions) {
+    if (!(y >= 0.0 && y <= 1.0)) throw std::invalid_argument("ambient mass fractions must be in [0, 1]");
+    sum += y;
+  }
+  if (sum > 1.0 + 1e-12) throw std::invalid_argument("ambient mass fractions sum to " + fmt(sum) + " > 1");
+  if (!(pore_skip >= 0.0) || !std::isfinite(pore_skip))
+    throw std::invalid_argument("pore_skip = " + fmt(pore_skip) + " must be >= 0");
+}
+
+PoreGas parse_pore_gas(const std::string& name) {
+  if (name == "off" || name == "no") return PoreGas::off;
+  if (name == "quasi_steady" || name == "yes") return PoreGas::quasi_steady;
+  if (name == "resolved") return PoreGas::resolved;
+  throw std::invalid_argument("pore_gas '" + name + "' unknown; allowed: resolved, quasi_steady (= yes), off (= no)");
+}
+
+const char* to_string(PoreGas m) {
+  return m == PoreGas::off ? "off" : (m == PoreGas::quasi_steady ? "quasi_steady" : "resolved");
 }
 
 struct ThermalSolver::Tally {
@@ -430,9 +455,13 @@ void ThermalSolver::react(Particle& p, double* T, double* Y, double h, Work& w, 
     }
   }
   if (!any_gas) return;
+  if (conversion_.pore_gas == PoreGas::resolved) {  // transported with the pore gas after the step
+    for (int i = 0; i < p.nc * ng; ++i) w.step_gas[i] += w.gas_prod[i];
+    return;
+  }
   double total = 0.0;
   for (int i = 0; i < p.nc * ng; ++i) total += w.gas_prod[i];
-  if (total > 0.0 && mechanism_.has_gas_reactions() && conversion_.pore_gas) {
+  if (total > 0.0 && mechanism_.has_gas_reactions() && conversion_.pore_gas == PoreGas::quasi_steady) {
     pore_gas(p, T, Y, h, w, tally);
     tally.pore = true;
   } else {
@@ -510,6 +539,152 @@ void ThermalSolver::pore_gas(Particle& p, double* T, double* Y, double h, Work& 
   for (int g = 0; g < ng; ++g) (*tally.gas)[g] += std::max(0.0, F[g]);
 }
 
+// ---- resolved pore gas (eq. 1-4, 13, 15) ------------------------------------------------------
+
+namespace {
+constexpr double kMinPorosity = 1e-6;  // floor of eps in the pore-gas equations (dense cells still pass gas)
+}
+
+double ThermalSolver::pore_diffusivity(double T) const {
+  return conversion_.diffusivity * std::pow(T / 293.15, 1.75);
+}
+
+// Ambient mass fractions of the pore components: mechanism gases as set, carrier the rest.
+static void ambient_fractions(const ConversionSettings& cs, int ng, std::vector<double>& Y) {
+  Y.assign(ng + 1, 0.0);
+  double sum = 0.0;
+  for (int g = 0; g < ng && g < int(cs.ambient_fractions.size()); ++g) sum += (Y[g] = cs.ambient_fractions[g]);
+  Y[ng] = std::max(0.0, 1.0 - sum);
+}
+
+void ThermalSolver::initial_pore_gas(const double* T, const double* Y, double* P) const {
+  const int ng = ngas(), npc = pore_components(), ns = ncondensed();
+  if (!npc) return;
+  std::vector<double> Yinf;
+  ambient_fractions(conversion_, ng, Yinf);
+  double inv = 0.0;
+  for (int i = 0; i < npc; ++i)
+    inv += Yinf[i] / (i < ng ? mechanism_.species()[mechanism_.gases()[i]].molar_mass : conversion_.ambient_molar_mass);
+  for (int c = 0; c < settings_.cells; ++c) {
+    const double eps = std::max(porosity(Y + c * ns), kMinPorosity);
+    const double rho = conversion_.pressure / (inv * kGasConstant * T[c]);
+    for (int i = 0; i < npc; ++i) P[c * npc + i] = eps * rho * Yinf[i];
+  }
+}
+
+double ThermalSolver::pore_gas_mass(const double* P, double R) const {
+  const int ng = ngas(), npc = pore_components();
+  const double scale = ipow(R, int(geometry_)) * R;
+  double m = 0.0;
+  for (int c = 0; c < settings_.cells && npc; ++c)
+    for (int g = 0; g < ng; ++g) m += unit_volume_[c] * P[c * npc + g];
+  return scale * m;
+}
+
+void ThermalSolver::pore_transport(Particle& p, double* T, double* Y, double* P, double h, Work& w,
+                                   Tally& tally) const {
+  // One backward-Euler step of the pore gas after the condensed-phase step: the gas each
+  // cell released during the step is the source; mechanism gases leave (or enter) through
+  // the Stefan-corrected film towards the ambient composition.
+  const auto& sp = mechanism_.species();
+  const auto& gases = mechanism_.gases();
+  const int ng = ngas(), npc = ng + 1, nc = p.nc, ns = p.ns, n = int(geometry_);
+  const double factor = volume(1.0) / shell_volume(n, 0.0, 1.0);  // 4 pi, 2 pi or 1
+  std::vector<double> Yinf;
+  ambient_fractions(conversion_, ng, Yinf);
+  auto molar = [&](int i) { return i < ng ? sp[gases[i]].molar_mass : conversion_.ambient_molar_mass; };
+  double produced = 0.0;
+  for (int i = 0; i < nc * ng; ++i) produced += w.step_gas[i];
+  if (!(produced > 0.0)) {
+    // Nothing released: if the pores already hold the ambient gas, skip the solve and set
+    // the equilibrium at the new T and porosity; the (tiny) change of the mechanism gases
+    // held is booked as exchanged with the surroundings, so the balances stay exact.
+    double dev = 0.0;
+    for (int c = 0; c < nc; ++c) {
+      double tot = 0.0;
+      for (int i = 0; i < npc; ++i) tot += P[c * npc + i];
+      for (int i = 0; i < npc; ++i) dev = std::max(dev, tot > 0.0 ? std::fabs(P[c * npc + i] / tot - Yinf[i]) : 1.0);
+    }
+    if (dev <= conversion_.pore_skip) {
+      double inv = 0.0;
+      for (int i = 0; i < npc; ++i) inv += Yinf[i] / molar(i);
+      for (int c = 0; c < nc; ++c) {
+        const double eps = std::max(porosity(Y + c * ns), kMinPorosity);
+        const double rho = conversion_.pressure / (inv * kGasConstant * T[c]);
+        for (int i = 0; i < npc; ++i) {
+          const double m_new = eps * rho * Yinf[i];
+          if (i < ng) (*tally.gas)[i] += (P[c * npc + i] - m_new) * w.vol[c];
+          P[c * npc + i] = m_new;
+        }
+      }
+      return;
+    }
+  }
+  tally.pore = true;
+  std::vector<double> eps(nc), M(nc), stor(nc), S(nc, 0.0), src(std::size_t(nc) * npc, 0.0), D(nc), pg(nc);
+  for (int c = 0; c < nc; ++c) {
+    eps[c] = std::max(porosity(Y + c * ns), kMinPorosity);
+    double tot = 0.0, mol = 0.0;
+    for (int i = 0; i < npc; ++i) {
+      tot += P[c * npc + i];
+      mol += P[c * npc + i] / molar(i);
+    }
+    if (tot > 0.0) {
+      M[c] = tot / mol;  // lagged mixture molar mass
+    } else {
+      double inv = 0.0;
+      for (int i = 0; i < npc; ++i) inv += Yinf[i] / molar(i);
+      M[c] = 1.0 / inv;
+    }
+    stor[c] = tot;
+    pg[c] = tot > 0.0 ? tot / eps[c] * kGasConstant * T[c] / M[c] : conversion_.pressure;  // Newton start
+    for (int g = 0; g < ng; ++g) {
+      src[c * npc + g] = w.step_gas[c * ng + g] / (w.vol[c] * h);
+      S[c] += src[c * npc + g];
+    }
+    D[c] = pore_diffusivity(T[c]) * eps[c] / conversion_.tortuosity;
+  }
+  PoreFlowModel model;
+  model.permeability = conversion_.permeability;
+  model.viscosity = conversion_.gas_viscosity;
+  model.forchheimer = conversion_.forchheimer;
+  const PoreFlow flow = solve_pore_flow(n, p.R, nc, S.data(), T, eps.data(), M.data(), stor.data(), h,
+                                        conversion_.pressure, model, pg.data());
+  for (int c = 0; c < nc; ++c) w.overpressure = std::max(w.overpressure, flow.p[c] - conversion_.pressure);
+  // Gas-phase reactions (mechanism reactions with a gas reactant), rates per cell.
+  const auto& rx = mechanism_.reactions();
+  std::vector<std::vector<double>> kc;
+  std::vector<PoreGasReaction> prx;
+  std::vector<int> rx_index;
+  for (std::size_t j = 0; j < rx.size(); ++j) {
+    const int gi = mechanism_.gas_index(rx[j].reactant);
+    if (gi < 0) continue;
+    kc.emplace_back(nc);
+    for (int c = 0; c < nc; ++c) kc.back()[c] = rx[j].rate_constant(T[c]);
+    PoreGasReaction r;
+    r.reactant = gi;
+    for (std::size_t q = 0; q < rx[j].products.size(); ++q) {
+      r.products.push_back(mechanism_.gas_index(rx[j].products[q]));
+      r.yields.push_back(rx[j].yields[q]);
+    }
+    prx.push_back(r);
+    rx_index.push_back(int(j));
+  }
+  for (std::size_t j = 0; j < prx.size(); ++j) prx[j].k = kc[j].data();
+  const PoreSpeciesResult res = transport_pore_species(n, p.R, nc, npc, P, src.data(), eps.data(), flow, D.data(),
+                                                       p.beta0, Yinf.data(), h, prx);
+  for (int g = 0; g < ng; ++g) (*tally.gas)[g] += res.released[g] * factor;
+  // Heat of the gas-phase reactions goes to the cell's condensed phase (gas c_p neglected, eq. 9).
+  for (std::size_t j = 0; j < prx.size(); ++j)
+    for (int c = 0; c < nc; ++c) {
+      const double de = res.converted[j * nc + c] * factor * rx[rx_index[j]].dh;
+      if (de == 0.0) continue;
+      double* yc = Y + c * ns;
+      T[c] = cell_temperature(yc, cell_energy_density(yc, T[c]) - de / w.vol[c], T[c]);
+      tally.q_reaction += de;
+    }
+}
+
 // ---- surface reactions: shrinking particle ---------------------------------------------------
 
 void ThermalSolver::set_radius(Particle& p, double R, Work& w) const {
@@ -576,9 +751,15 @@ void ThermalSolver::surface_reactions(Particle& p, double* T, double* Y, double 
   for (int s = 0; s < ns; ++s)
     if (s != cr) yo[s] *= Vout / Vnew_out;
   double e_out = (e_old - h_gas - dh) / Vnew_out;  // energy density of the remaining outer cell
+  // Resolved pore gas: the pore gas of the consumed layer is set free at the surface.
+  const int npc = p.pore ? pore_components() : 0;
+  for (int i = 0; i < npc; ++i)
+    if (i < ngas()) (*tally.gas)[i] += p.pore[(nc - 1) * npc + i] * dV;
   // Conservative remap: old cells (the outer one now ends at Rn) onto N equal shells of Rn.
   std::vector<double>& ynew = w.cell_y0;  // reused scratch
   ynew.assign(std::size_t(nc) * ns, 0.0);
+  std::vector<double>& pnew = w.pore_new;
+  pnew.assign(std::size_t(nc) * npc, 0.0);
   std::vector<double> enew(nc, 0.0), eold(nc), Tguess(nc, 0.0);
   for (int i = 0; i < nc; ++i) eold[i] = (i == nc - 1) ? e_out : cell_energy_density(Y + i * ns, T[i]);
   for (int j = 0; j < nc; ++j) {
@@ -590,20 +771,24 @@ void ThermalSolver::surface_reactions(Particle& p, double* T, double* Y, double 
       const double ov = volume(hi) - volume(lo);
       Vj += ov;
       for (int s = 0; s < ns; ++s) ynew[j * ns + s] += ov * Y[i * ns + s];
+      for (int s = 0; s < npc; ++s) pnew[j * npc + s] += ov * p.pore[i * npc + s];
       enew[j] += ov * eold[i];
       Tguess[j] += ov * T[i];
     }
     for (int s = 0; s < ns; ++s) ynew[j * ns + s] /= Vj;
+    for (int s = 0; s < npc; ++s) pnew[j * npc + s] /= Vj;
     enew[j] /= Vj;
     Tguess[j] /= Vj;
   }
   if (nc == 1) {  // lumped: no remap, only the smaller volume
     ynew.assign(yo, yo + ns);
+    if (npc) pnew.assign(p.pore, p.pore + npc);
     enew[0] = e_out;
     Tguess[0] = To;
   }
   for (int j = 0; j < nc; ++j) {
     for (int s = 0; s < ns; ++s) Y[j * ns + s] = ynew[j * ns + s];
+    for (int s = 0; s < npc; ++s) p.pore[j * npc + s] = pnew[j * npc + s];
     T[j] = cell_temperature(Y + j * ns, enew[j], Tguess[j]);
   }
   set_radius(p, Rn, w);
@@ -623,6 +808,9 @@ void ThermalSolver::advance_converting(std::size_t k, double interval, const Par
   double* Y = state.species + k * sstride;
   double* hint = state.step_hint ? state.step_hint + k * state.hint_stride : nullptr;
   double* blow = state.blowing ? state.blowing + k * state.blowing_stride : nullptr;
+  const int npc = pore_components();
+  if (npc && !state.pore) throw std::runtime_error("resolved pore gas needs the pore-gas state (ParticleState::pore)");
+  double* P = npc ? state.pore + k * (state.pore_stride ? state.pore_stride : std::size_t(N * npc)) : nullptr;
   auto get = [](const double* a, std::size_t i) { return a ? a[i] : 0.0; };
   w.y_save.resize(N * ns);
   w.T_save.resize(N);
@@ -636,6 +824,8 @@ void ThermalSolver::advance_converting(std::size_t k, double interval, const Par
   w.rb.resize(nr);
   w.rc.resize(nr);
   w.overpressure = 0.0;
+  w.step_gas.assign(std::size_t(N) * ng, 0.0);
+  w.pore_save.resize(std::size_t(N) * npc);
 
   Particle p;
   p.R = state.radius[k];
@@ -658,6 +848,15 @@ void ThermalSolver::advance_converting(std::size_t k, double interval, const Par
   for (int i = 0; i < N * ns; ++i)
     if (!(Y[i] >= 0.0) || !std::isfinite(Y[i]))
       throw std::runtime_error("negative or non-finite species density " + fmt(Y[i]) + " kg/m3");
+  for (int i = 0; i < N * npc; ++i)
+    if (!(P[i] >= 0.0) || !std::isfinite(P[i]))
+      throw std::runtime_error("negative or non-finite pore gas density " + fmt(P[i]) + " kg/m3");
+  p.pore = P;
+  if (npc) {
+    p.beta0 = loads.mass_transfer ? loads.mass_transfer[k] : pore_diffusivity(std::max(p.Tg, 1.0)) / p.R;
+    if (!(p.beta0 >= 0.0) || !std::isfinite(p.beta0))
+      throw std::runtime_error("invalid mass transfer coefficient " + fmt(p.beta0) + " m/s");
+  }
   // Stefan correction of alpha with the particle's last gas release (eq. 14).
   auto corrected_alpha = [&]() {
     return (conversion_.stefan_correction && blow) ? stefan_correction(alpha0, *blow) : alpha0;
@@ -682,9 +881,13 @@ void ThermalSolver::advance_converting(std::size_t k, double interval, const Par
     }
     for (int s = 0; s < ns; ++s) ybar[s] /= V;
     const double T0 = cell_temperature(ybar.data(), e / V, mean_temperature(T));
+    std::vector<double> pbar(npc, 0.0);
+    for (int i = 0; i < N; ++i)
+      for (int s = 0; s < npc; ++s) pbar[s] += unit_volume_[i] * P[i * npc + s] / V;
     for (int i = 0; i < N; ++i) {
       T[i] = T0;
       for (int s = 0; s < ns; ++s) Y[i * ns + s] = ybar[s];
+      for (int s = 0; s < npc; ++s) P[i * npc + s] = pbar[s];
     }
     w.vol[0] = p.vtot;
     Ts0 = T[0];
@@ -721,6 +924,7 @@ void ThermalSolver::advance_converting(std::size_t k, double interval, const Par
   // One split step of size h from the current (T, Y); returns the normalised error.
   auto split_step = [&](double h, bool estimate, double qs[4], Tally& tally) {
     double eT = 0.0, eY = 0.0, eC = 0.0;
+    if (npc) std::fill(w.step_gas.begin(), w.step_gas.end(), 0.0);
     react(p, T, Y, strang ? 0.5 * h : h, w, tally, eT, eY);
     if (mechanism_.has_surface_reactions()) surface_reactions(p, T, Y, h, w, tally);
     w.conductances_valid = false;
@@ -769,10 +973,12 @@ void ThermalSolver::advance_converting(std::size_t k, double interval, const Par
         tally.q_reaction += S;
         // The vapour leaves with the sensible energy the water had (as for reactions).
         tally.h_out += w.vol[i] * (e_before - cell_energy_density(Y + i * ns, T[i]));
-        gas_step[gv] += dm;
+        if (npc) w.step_gas[i * ng + gv] += dm;
+        else gas_step[gv] += dm;
       }
     }
     if (strang) react(p, T, Y, 0.5 * h, w, tally, eT, eY);
+    if (npc) pore_transport(p, T, Y, P, h, w, tally);
     for (int i = 0; i < nc; ++i)
       if (!(T[i] > 0.0) || !std::isfinite(T[i]))
         throw std::runtime_error("non-positive or non-finite temperature in the reaction step");
@@ -783,11 +989,13 @@ void ThermalSolver::advance_converting(std::size_t k, double interval, const Par
     R_save = p.R;
     for (int i = 0; i < nc; ++i) w.T_save[i] = T[i];
     for (int i = 0; i < nc * ns; ++i) w.y_save[i] = Y[i];
+    for (int i = 0; i < nc * npc; ++i) w.pore_save[i] = P[i];
   };
   auto restore = [&]() {
     if (p.R != R_save) set_radius(p, R_save, w);
     for (int i = 0; i < nc; ++i) T[i] = w.T_save[i];
     for (int i = 0; i < nc * ns; ++i) Y[i] = w.y_save[i];
+    for (int i = 0; i < nc * npc; ++i) P[i] = w.pore_save[i];
   };
   auto accept = [&](double h, const double qs[4], const Tally& tally) {
     for (int m = 0; m < 4; ++m) q[m] += qs[m];
@@ -913,6 +1121,7 @@ void ThermalSolver::advance_converting(std::size_t k, double interval, const Par
     for (int i = 1; i < N; ++i) {
       T[i] = T[0];
       for (int s = 0; s < ns; ++s) Y[i * ns + s] = Y[s];
+      for (int s = 0; s < npc; ++s) P[i * npc + s] = P[s];
     }
   const double Ts = (p.lumped || burnt_out) ? T[0] : surface_temperature(T, Y, p.R, p.Tg, p.alpha, p.G, p.Psurf);
   if (out.q_convection) out.q_convection[k] = q[0];
@@ -931,6 +1140,7 @@ void ThermalSolver::advance_converting(std::size_t k, double interval, const Par
   if (conv.pore_gas_steps) conv.pore_gas_steps[k] = pore_steps;
   if (conv.radius) conv.radius[k] = p.R;
   if (conv.overpressure) conv.overpressure[k] = w.overpressure;
+  if (conv.pore_gas_mass) conv.pore_gas_mass[k] = npc ? pore_gas_mass(P, p.R) : 0.0;
 }
 
 }  // namespace xdem

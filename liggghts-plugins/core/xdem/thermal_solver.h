@@ -49,11 +49,22 @@ struct SolverSettings {
   void validate() const;     // throws std::invalid_argument naming the key
 };
 
+// Pore gas model of converting particles (eq. 1-4, 13, 15; doc/mechanism.md "Pore gas").
+//  off:          released gas leaves at once, no gas-phase reactions in the pores;
+//  quasi_steady: gas flows straight out (plug flow, no storage, no diffusion), gas-phase
+//                reactions over each cell's residence time;
+//  resolved:     every cell carries the pore gas (mechanism gases + the ambient carrier):
+//                continuity with storage, Darcy-Forchheimer, convection-diffusion,
+//                gas-phase reactions, Stefan-corrected film to the ambient composition.
+enum class PoreGas { off, quasi_steady, resolved };
+PoreGas parse_pore_gas(const std::string& name);  // off|no, quasi_steady|yes, resolved
+const char* to_string(PoreGas m);
+
 // Settings of converting particles (used only with a non-empty Mechanism).
 struct ConversionSettings {
   double species_tolerance = 1e-3;  // adaptive local error of partial densities, relative to the cell's condensed density
   bool stefan_correction = true;    // eq. 14 with the particle's gas release
-  bool pore_gas = true;             // secondary gas-phase reactions in the pores (auto-skipped without gas release)
+  PoreGas pore_gas = PoreGas::quasi_steady;  // pore gas model (see above)
   double pressure = kAtmosphere;    // Pa, pore pressure for the ideal-gas density (eq. 1-3 quasi-steady)
   double max_porosity = 0.99;       // clip of eps in the pore-radiation term eq. 11 (diverges as eps -> 1)
   double min_density = 1e-3;        // kg/m^3: below this mean condensed density a particle is converted completely
@@ -61,6 +72,12 @@ struct ConversionSettings {
   double permeability = 0.0;        // m^2: > 0 = pore pressure from steady Darcy flow (eq. 1-2), 0 = uniform 'pressure'
   double gas_viscosity = 3e-5;      // Pa s, pore gas (Darcy)
   double forchheimer = 0.0;         // 1/m, inertial term C of eq. 2 (with permeability > 0)
+  // resolved pore gas:
+  double diffusivity = 2e-5;        // m^2/s, molecular diffusivity of the pore gas at 293.15 K (scales as T^1.75)
+  double tortuosity = 1.0;          // eq. 4: D_eff = D eps / tortuosity
+  double ambient_molar_mass = 0.02897;     // kg/mol of the ambient carrier gas (air)
+  std::vector<double> ambient_fractions;   // ambient mass fraction of each mechanism gas (empty = 0); carrier = rest
+  double pore_skip = 1e-6;          // skip the pore-gas solve without release when |Y - Y_ambient| < this everywhere
   void validate() const;
 };
 
@@ -72,6 +89,7 @@ struct ThermalLoads {
   const double* incident_radiation = nullptr;  // W/m^2, G; absorbed = emissivity * G
   const double* surface_power = nullptr;       // W into the surface (contact conduction, ...)
   const double* volume_power = nullptr;        // W spread uniformly over the volume
+  const double* mass_transfer = nullptr;       // m/s, beta0 of eq. 13 (resolved pore gas); nullptr: Sh = 2, beta0 = D(T_inf)/R
 };
 
 // Outputs of converting particles (nullptr = not wanted).
@@ -83,6 +101,7 @@ struct ConversionExchange {
   int* pore_gas_steps = nullptr;   // internal steps with the pore-gas solve done
   double* radius = nullptr;        // m at the end: smaller than state.radius when surface reactions shrink the particle
   double* overpressure = nullptr;  // Pa, largest Darcy overpressure p - p_s in the particle during the advance
+  double* pore_gas_mass = nullptr; // kg of mechanism gases in the pores at the end (resolved pore gas)
 };
 
 // What happened during one advance(), per particle (outputs; nullptr = not wanted).
@@ -111,6 +130,11 @@ struct ParticleState {
   std::size_t species_stride = 0;
   double* blowing = nullptr;         // kg/(m^2 s) gas release of the last step (Stefan correction), per particle
   std::size_t blowing_stride = 1;
+  // Resolved pore gas only: partial densities eps rho_g Y (kg/m^3 of particle) of the
+  // pore_components() gas components (mechanism gases, then the carrier), cell-major,
+  // particle stride pore_stride (0 = cells * pore_components()).  Start with initial_pore_gas().
+  double* pore = nullptr;
+  std::size_t pore_stride = 0;
 };
 
 class ThermalSolver {
@@ -137,6 +161,14 @@ class ThermalSolver {
   double species_mass(const double* rho, double R, int c) const;      // kg of condensed species c
   double porosity(const double* rho) const;                             // of one cell
   double mixture_conductivity(const double* rho, double T) const;       // eq. 10-11 of one cell
+  // Resolved pore gas: components (ngas + carrier, 0 otherwise), the ambient gas filling the
+  // pores of a profile (T[cells], rho[cells * ncond]) at the pore pressure, the mechanism-gas
+  // mass held in the pores, the molecular diffusivity at T.
+  int pore_components() const { return conversion_.pore_gas == PoreGas::resolved ? ngas() + 1 : 0; }
+  void initial_pore_gas(const double* T, const double* rho, double* pore) const;
+  double pore_gas_mass(const double* pore, double R) const;
+  double pore_diffusivity(double T) const;
+  const ConversionSettings& conversion() const { return conversion_; }
   double surface_temperature(const double* T, const double* rho, double R, double gas_T, double alpha,
                              double G, double surface_power) const;
 
@@ -174,6 +206,7 @@ class ThermalSolver {
   void react(Particle& p, double* T, double* rho, double h, Work& w, Tally& tally, double& errT,
              double& errRho) const;
   void pore_gas(Particle& p, double* T, double* rho, double h, Work& w, Tally& tally) const;
+  void pore_transport(Particle& p, double* T, double* rho, double* pore, double h, Work& w, Tally& tally) const;
   void surface_reactions(Particle& p, double* T, double* rho, double h, Work& w, Tally& tally) const;
   void set_radius(Particle& p, double R, Work& w) const;
   double cell_energy_density(const double* rho, double T) const;

@@ -22,6 +22,8 @@ struct ThermalSolver::Particle {
   const double* cell_sink = nullptr;   // converting particles: extra power into each cell, W (drying sink)
   const double* err_weight = nullptr;  // converting particles: per-cell error weights (nullptr = 1)
   double rho_scale = 1.0, cap_scale = 1.0;  // converting particles: error scales of the advance
+  double* pore = nullptr;  // resolved pore gas: partial densities, pore_components() per cell
+  double beta0 = 0.0;      // resolved pore gas: film mass-transfer coefficient (m/s)
 };
 
 // Scratch arrays, sized once per advance() call.
@@ -32,6 +34,8 @@ struct ThermalSolver::Work {
   std::vector<double> vol, lam, K, m, b, c, d, E0, rhs1, rhs2, F0, Fg, Ta, Tg;
   // Converting particles (sized in advance_converting).
   std::vector<double> y_save, T_save, gas_prod, flow, tally_gas, mat, ya, yb, ra, rb, rc, weight, sink, cell_y0, cell_gas;
+  // Resolved pore gas: production per cell and gas of the step, scratch.
+  std::vector<double> step_gas, pore_save, pore_new;
   double KN = 0.0;
   double overpressure = 0.0;  // converting particles: largest Darcy overpressure of the advance (Pa)
   bool conductances_valid = false;  // constant properties: computed once per particle
