@@ -120,7 +120,7 @@ void read_conversion(const json& v, Case& c) {
   check_keys(v, W, {"mechanism", "char_yield", "statements", "composition", "moisture", "species_tolerance",
                     "stefan_correction", "pore_gas", "pressure", "min_radius", "permeability", "gas_viscosity",
                     "forchheimer", "diffusivity", "tortuosity", "ambient_molar_mass", "ambient_mass_fractions",
-                    "mass_transfer_coefficient", "pore_skip"});
+                    "mass_transfer_coefficient", "pore_skip", "pore_storage"});
   Conversion& cv = c.conv;
   cv.on = true;
   const std::string spec = text(v, W, "mechanism", true);
@@ -193,6 +193,7 @@ void read_conversion(const json& v, Case& c) {
   cv.settings.ambient_molar_mass = number(v, W, "ambient_molar_mass", false, cv.settings.ambient_molar_mass);
   cv.settings.pore_skip = number(v, W, "pore_skip", false, cv.settings.pore_skip);
   cv.mass_transfer = number(v, W, "mass_transfer_coefficient", false, -1.0);
+  cv.settings.pore_storage = flag(v, W, "pore_storage", true);
   if (v.contains("pore_gas")) {
     const json& pg = v.at("pore_gas");
     try {
@@ -217,9 +218,10 @@ void read_conversion(const json& v, Case& c) {
   }
   if (cv.settings.pore_gas != xdem::PoreGas::resolved &&
       (v.contains("diffusivity") || v.contains("tortuosity") || v.contains("ambient_molar_mass") ||
-       v.contains("ambient_mass_fractions") || v.contains("mass_transfer_coefficient") || v.contains("pore_skip")))
+       v.contains("ambient_mass_fractions") || v.contains("mass_transfer_coefficient") || v.contains("pore_skip") ||
+       v.contains("pore_storage")))
     throw InputError("'conversion': diffusivity, tortuosity, ambient_molar_mass, ambient_mass_fractions, "
-                     "mass_transfer_coefficient and pore_skip apply only with \"pore_gas\": \"resolved\"");
+                     "mass_transfer_coefficient, pore_skip and pore_storage apply only with \"pore_gas\": \"resolved\"");
   if (cv.mass_transfer != -1.0 && !(cv.mass_transfer >= 0.0))
     throw InputError("'conversion.mass_transfer_coefficient' must be >= 0 (m/s)");
   try {
@@ -513,6 +515,8 @@ int main(int argc, char** argv) {
     for (int s = 0; s < ns; ++s) std::fprintf(f, ",m_%s", mech.species()[mech.condensed()[s]].name.c_str());
     for (int g = 0; g < ng; ++g) std::fprintf(f, ",released_%s", mech.species()[mech.gases()[g]].name.c_str());
     if (c.conv.on) std::fprintf(f, ",Q_reaction,H_released,release_rate,pore_gas_steps,radius,pore_gas_mass");
+    for (int g = 0; g < ng && solver.pore_components(); ++g)
+      std::fprintf(f, ",held_%s", mech.species()[mech.gases()[g]].name.c_str());
     std::fprintf(f, "\n");
     double last_t = 0.0, last_released = 0.0;
     double Qc = 0, Qr = 0, Qs = 0, Qv = 0;
@@ -534,8 +538,10 @@ int main(int argc, char** argv) {
           released += gas_total[g];
         }
         const double rate = t > last_t ? (released - last_released) / (t - last_t) : 0.0;
-        std::fprintf(f, ",%.15g,%.15g,%.10g,%ld,%.15g,%.15g\n", Qreac, Hrel, rate, pore_total, R,
+        std::fprintf(f, ",%.15g,%.15g,%.10g,%ld,%.15g,%.15g", Qreac, Hrel, rate, pore_total, R,
                      solver.pore_components() ? solver.pore_gas_mass(pore.data(), R) : 0.0);
+        for (int g = 0; g < ng && solver.pore_components(); ++g) std::fprintf(f, ",%.15g", solver.pore_gas_mass(pore.data(), R, g));
+        std::fprintf(f, "\n");
         last_t = t;
         last_released = released;
       }

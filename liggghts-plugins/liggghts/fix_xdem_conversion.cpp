@@ -220,13 +220,17 @@ FixXdemConversion::FixXdemConversion(LAMMPS* lmp, int narg, char** arg)
       parse_load(beta_, kw, one());
       resolved_only.push_back(kw);
       iarg += 2;
-    } else if (!strcmp(kw, "stefan_correction") || !strcmp(kw, "update_mass") || !strcmp(kw, "update_radius")) {
+    } else if (!strcmp(kw, "stefan_correction") || !strcmp(kw, "update_mass") || !strcmp(kw, "update_radius") ||
+               !strcmp(kw, "pore_storage")) {
       const char* v = one();
       if (strcmp(v, "yes") && strcmp(v, "no"))
         error->fix_error(FLERR, this, (std::string(kw) + " must be 'yes' or 'no'").c_str());
       const bool yes = !strcmp(v, "yes");
       if (!strcmp(kw, "stefan_correction")) conv.stefan_correction = yes;
-      else if (!strcmp(kw, "update_radius")) update_radius_ = yes;
+      else if (!strcmp(kw, "pore_storage")) {
+        conv.pore_storage = yes;
+        resolved_only.push_back(kw);
+      } else if (!strcmp(kw, "update_radius")) update_radius_ = yes;
       else update_mass_ = yes;
       iarg += 2;
     } else if (!strcmp(kw, "pore_permeability")) {

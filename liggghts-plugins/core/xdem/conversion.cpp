@@ -572,12 +572,13 @@ void ThermalSolver::initial_pore_gas(const double* T, const double* Y, double* P
   }
 }
 
-double ThermalSolver::pore_gas_mass(const double* P, double R) const {
+double ThermalSolver::pore_gas_mass(const double* P, double R, int gas) const {
   const int ng = ngas(), npc = pore_components();
   const double scale = ipow(R, int(geometry_)) * R;
   double m = 0.0;
   for (int c = 0; c < settings_.cells && npc; ++c)
-    for (int g = 0; g < ng; ++g) m += unit_volume_[c] * P[c * npc + g];
+    for (int g = 0; g < ng; ++g)
+      if (gas < 0 || g == gas) m += unit_volume_[c] * P[c * npc + g];
   return scale * m;
 }
 
@@ -593,12 +594,16 @@ void ThermalSolver::pore_transport(Particle& p, double* T, double* Y, double* P,
   std::vector<double> Yinf;
   ambient_fractions(conversion_, ng, Yinf);
   auto molar = [&](int i) { return i < ng ? sp[gases[i]].molar_mass : conversion_.ambient_molar_mass; };
-  double produced = 0.0;
+  double produced = 0.0, held = 0.0;
   for (int i = 0; i < nc * ng; ++i) produced += w.step_gas[i];
-  if (!(produced > 0.0)) {
-    // Nothing released: if the pores already hold the ambient gas, skip the solve and set
-    // the equilibrium at the new T and porosity; the (tiny) change of the mechanism gases
-    // held is booked as exchanged with the surroundings, so the balances stay exact.
+  for (int c = 0; c < nc; ++c)
+    for (int i = 0; i < npc; ++i) held += P[c * npc + i] * w.vol[c];
+  if (produced <= conversion_.pore_skip * held) {
+    // Negligible release (less than pore_skip of the gas the pores hold): if the pores
+    // already hold the ambient gas (mass fractions within pore_skip), skip the solve, let
+    // the release leave directly and set the ambient equilibrium at the new T and
+    // porosity; the (tiny) change of the mechanism gases held is booked as exchanged with
+    // the surroundings, so the balances stay exact.
     double dev = 0.0;
     for (int c = 0; c < nc; ++c) {
       double tot = 0.0;
@@ -613,7 +618,7 @@ void ThermalSolver::pore_transport(Particle& p, double* T, double* Y, double* P,
         const double rho = conversion_.pressure / (inv * kGasConstant * T[c]);
         for (int i = 0; i < npc; ++i) {
           const double m_new = eps * rho * Yinf[i];
-          if (i < ng) (*tally.gas)[i] += (P[c * npc + i] - m_new) * w.vol[c];
+          if (i < ng) (*tally.gas)[i] += (P[c * npc + i] - m_new) * w.vol[c] + w.step_gas[c * ng + i];
           P[c * npc + i] = m_new;
         }
       }
@@ -648,8 +653,16 @@ void ThermalSolver::pore_transport(Particle& p, double* T, double* Y, double* P,
   model.permeability = conversion_.permeability;
   model.viscosity = conversion_.gas_viscosity;
   model.forchheimer = conversion_.forchheimer;
-  const PoreFlow flow = solve_pore_flow(n, p.R, nc, S.data(), T, eps.data(), M.data(), stor.data(), h,
-                                        conversion_.pressure, model, pg.data());
+  // Without the storage term (pore_storage no) the pore gas is the steady state of the
+  // step's release; the change of what the pores hold is booked as exchanged at the surface.
+  const bool transient = conversion_.pore_storage;
+  const double hs = transient ? h : 0.0, per = transient ? 1.0 : h;  // released: kg (transient) or kg/s (steady)
+  std::vector<double> held_old(ng, 0.0);
+  if (!transient)
+    for (int c = 0; c < nc; ++c)
+      for (int g = 0; g < ng; ++g) held_old[g] += P[c * npc + g] * w.vol[c];
+  const PoreFlow flow = solve_pore_flow(n, p.R, nc, S.data(), T, eps.data(), M.data(), transient ? stor.data() : nullptr,
+                                        hs, conversion_.pressure, model, pg.data());
   for (int c = 0; c < nc; ++c) w.overpressure = std::max(w.overpressure, flow.p[c] - conversion_.pressure);
   // Gas-phase reactions (mechanism reactions with a gas reactant), rates per cell.
   const auto& rx = mechanism_.reactions();
@@ -660,7 +673,11 @@ void ThermalSolver::pore_transport(Particle& p, double* T, double* Y, double* P,
     const int gi = mechanism_.gas_index(rx[j].reactant);
     if (gi < 0) continue;
     kc.emplace_back(nc);
-    for (int c = 0; c < nc; ++c) kc.back()[c] = rx[j].rate_constant(T[c]);
+    for (int c = 0; c < nc; ++c) {
+      // k eps rho_g at the midpoint, divided by the end-state eps rho_g the solver multiplies with
+      const double Tm = 0.5 * (T[c] + w.T_step0[c]), em = 0.5 * (eps[c] + w.eps_step0[c]);
+      kc.back()[c] = rx[j].rate_constant(Tm) * (em / eps[c]) * (T[c] / Tm);
+    }
     PoreGasReaction r;
     r.reactant = gi;
     for (std::size_t q = 0; q < rx[j].products.size(); ++q) {
@@ -672,12 +689,16 @@ void ThermalSolver::pore_transport(Particle& p, double* T, double* Y, double* P,
   }
   for (std::size_t j = 0; j < prx.size(); ++j) prx[j].k = kc[j].data();
   const PoreSpeciesResult res = transport_pore_species(n, p.R, nc, npc, P, src.data(), eps.data(), flow, D.data(),
-                                                       p.beta0, Yinf.data(), h, prx);
-  for (int g = 0; g < ng; ++g) (*tally.gas)[g] += res.released[g] * factor;
+                                                       p.beta0, Yinf.data(), hs, prx);
+  for (int g = 0; g < ng; ++g) (*tally.gas)[g] += res.released[g] * factor * per;
+  if (!transient)
+    for (int c = 0; c < nc; ++c)
+      for (int g = 0; g < ng; ++g) held_old[g] -= P[c * npc + g] * w.vol[c];
+  for (int g = 0; g < ng && !transient; ++g) (*tally.gas)[g] += held_old[g];
   // Heat of the gas-phase reactions goes to the cell's condensed phase (gas c_p neglected, eq. 9).
   for (std::size_t j = 0; j < prx.size(); ++j)
     for (int c = 0; c < nc; ++c) {
-      const double de = res.converted[j * nc + c] * factor * rx[rx_index[j]].dh;
+      const double de = res.converted[j * nc + c] * factor * per * rx[rx_index[j]].dh;
       if (de == 0.0) continue;
       double* yc = Y + c * ns;
       T[c] = cell_temperature(yc, cell_energy_density(yc, T[c]) - de / w.vol[c], T[c]);
@@ -924,7 +945,15 @@ void ThermalSolver::advance_converting(std::size_t k, double interval, const Par
   // One split step of size h from the current (T, Y); returns the normalised error.
   auto split_step = [&](double h, bool estimate, double qs[4], Tally& tally) {
     double eT = 0.0, eY = 0.0, eC = 0.0;
-    if (npc) std::fill(w.step_gas.begin(), w.step_gas.end(), 0.0);
+    if (npc) {
+      std::fill(w.step_gas.begin(), w.step_gas.end(), 0.0);
+      // Gas-phase reactions act on the gas released during the step: their rates are taken
+      // at the step's midpoint (temperature and pore gas density), which keeps the
+      // released gas second order in time (the end state would make it first order).
+      w.T_step0.assign(T, T + nc);
+      w.eps_step0.resize(nc);
+      for (int i = 0; i < nc; ++i) w.eps_step0[i] = std::max(porosity(Y + i * ns), 1e-6);
+    }
     react(p, T, Y, strang ? 0.5 * h : h, w, tally, eT, eY);
     if (mechanism_.has_surface_reactions()) surface_reactions(p, T, Y, h, w, tally);
     w.conductances_valid = false;

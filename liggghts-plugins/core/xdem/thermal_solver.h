@@ -77,6 +77,7 @@ struct ConversionSettings {
   double tortuosity = 1.0;          // eq. 4: D_eff = D eps / tortuosity
   double ambient_molar_mass = 0.02897;     // kg/mol of the ambient carrier gas (air)
   std::vector<double> ambient_fractions;   // ambient mass fraction of each mechanism gas (empty = 0); carrier = rest
+  bool pore_storage = true;         // eq. 1 storage term d(eps rho_g)/dt; false: steady pore gas each step
   double pore_skip = 1e-6;          // skip the pore-gas solve without release when |Y - Y_ambient| < this everywhere
   void validate() const;
 };
@@ -166,7 +167,7 @@ class ThermalSolver {
   // mass held in the pores, the molecular diffusivity at T.
   int pore_components() const { return conversion_.pore_gas == PoreGas::resolved ? ngas() + 1 : 0; }
   void initial_pore_gas(const double* T, const double* rho, double* pore) const;
-  double pore_gas_mass(const double* pore, double R) const;
+  double pore_gas_mass(const double* pore, double R, int gas = -1) const;  // gas = -1: all mechanism gases
   double pore_diffusivity(double T) const;
   const ConversionSettings& conversion() const { return conversion_; }
   double surface_temperature(const double* T, const double* rho, double R, double gas_T, double alpha,

@@ -35,7 +35,7 @@ struct ThermalSolver::Work {
   // Converting particles (sized in advance_converting).
   std::vector<double> y_save, T_save, gas_prod, flow, tally_gas, mat, ya, yb, ra, rb, rc, weight, sink, cell_y0, cell_gas;
   // Resolved pore gas: production per cell and gas of the step, scratch.
-  std::vector<double> step_gas, pore_save, pore_new;
+  std::vector<double> step_gas, pore_save, pore_new, T_step0, eps_step0;
   double KN = 0.0;
   double overpressure = 0.0;  // converting particles: largest Darcy overpressure of the advance (Pa)
   bool conductances_valid = false;  // constant properties: computed once per particle
