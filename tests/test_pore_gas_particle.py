@@ -12,7 +12,14 @@ beech sphere of Table 1 pyrolysing with Groenli's mechanism (tar cracking in the
   the storage term (pores filling with heavy tar-laden gas) adds residence time;
 * the pore-gas solve is skipped where nothing is released and the pores hold ambient gas,
   without changing the result;
-* temporal convergence of the released tar with fixed steps (order reported)."""
+* temporal convergence of the released tar with fixed steps (order reported);
+* gas-solid reactions in the pores (char + steam, eq. 8 inner surface S = s rho_char):
+  exponential decay in the kinetic regime, and in the diffusion-limited regime the
+  classical effectiveness factor of a first-order reaction in a sphere with an external
+  film, eta = 3 (phi coth phi - 1) / phi^2, rate = c_inf / (1/(beta A) + 1/(eta k_v V)),
+  converging with the cells; stoichiometry and balances to round-off."""
+import os
+import tempfile
 import unittest
 
 import numpy as np
@@ -127,6 +134,99 @@ class PoreGasParticle(unittest.TestCase):
         r = xt.run_particle(c, check=False)
         self.assertNotEqual(r.returncode, 0)
         self.assertIn("resolved", r.stderr)
+
+
+RG = 8.314462618
+GASIF = """species char solid density 1500 cp 1000 conductivity 0.1 surface_area 1e5
+species steam gas molar_mass 0.029 cp 1000
+species prod gas molar_mass 0.029 cp 1000
+reaction gasif char + %g steam -> prod A %g Ea 0 dh 0
+"""
+
+
+class GasSolidReaction(unittest.TestCase):
+    """Isothermal char gasification at 1000 K in 20 % steam (equal molar masses: uniform
+    pore gas density); nu = 100 kg steam per kg char keeps the net gas production (the
+    char's own mass) at 1 % of the steam consumed, so Stefan flow is a 1 % effect."""
+    T, Y_INF, NU, CHAR, EPS = 1000.0, 0.2, 100.0, 300.0, 0.8
+
+    @classmethod
+    def setUpClass(cls):
+        xt.require_binary(cls, "xdem-particle")
+        cls.tmp = tempfile.mkdtemp(prefix="xdem-gasif-")
+
+    def case(self, A, cells, R, t_end, out, step, **conv):
+        path = os.path.join(self.tmp, "m_%g.txt" % A)
+        with open(path, "w") as f:
+            f.write(GASIF % (self.NU, A))
+        c = {"mechanism": path, "composition": {"char": self.CHAR}, "pore_gas": "resolved",
+             "ambient_molar_mass": 0.029, "ambient_mass_fractions": {"steam": self.Y_INF}, "stefan_correction": False}
+        c.update(conv)
+        return {"geometry": "sphere", "radius": R, "cells": cells,
+                "material": {"density": self.CHAR, "specific_heat": 1000.0, "conductivity": 0.1, "porosity": self.EPS},
+                "initial_temperature": self.T, "ambient": {"temperature": self.T, "heat_transfer_coefficient": 100.0},
+                "conversion": c, "end_time": t_end, "output_interval": out, "solver": {"time_step": step}}
+
+    def c_inf(self):
+        return self.Y_INF * 101325.0 * 0.029 / (RG * self.T)
+
+    def test_kinetic_regime_exponential_decay(self):
+        # phi = 0.05: concentration uniform = ambient, char decays as exp(-A s c t) (S = s rho_char).
+        A, R = 1e-8, 1e-4
+        r = xt.run_particle(self.case(A, 10, R, 1e4, 1000.0, 10.0))
+        d = r.data
+        lam = A * 1e5 * self.c_inf()
+        err = np.abs(d["mass"] / (d["mass"][0] * np.exp(-lam * d["time"])) - 1).max()
+        consumed = d["mass"][0] - d["mass"][-1]
+        xt.report("gas-solid, kinetic regime: char vs exp(-A s c t) over %.0f %% conversion: max rel. error %.1e; "
+                  "steam taken %.4e kg = %.6f x char, products %.6f x char" % (
+                      100 * consumed / d["mass"][0], err, -d["released_steam"][-1], -d["released_steam"][-1] / consumed,
+                      d["released_prod"][-1] / consumed))
+        self.assertGreater(consumed / d["mass"][0], 0.4)
+        self.assertLess(err, 1e-3)  # effectiveness factor 1 - phi^2/15 = 0.9998 and the film
+        # stoichiometry: nu kg of steam per kg char (plus what the pores still hold), products 1 + nu
+        held = d["held_steam"][-1] - d["held_steam"][0]
+        self.assertAlmostEqual((-d["released_steam"][-1] - held) / consumed, self.NU, delta=1e-6 * self.NU)
+        e, m = balances(d)
+        # A 0.1 mm particle with 10 s steps: Fourier number h kappa / dr^2 = 3e4 per step, which
+        # amplifies the round-off of the implicit conduction solve (1e-14 at moderate Fourier
+        # numbers, see the other balance tests); the mass balance is relative to the gas exchanged.
+        self.assertLess(e, 1e-9)
+        self.assertLess(m * d["mass"][0] / -d["released_steam"][-1], 1e-12)
+
+    def test_diffusion_limited_effectiveness_factor(self):
+        R = 1e-3
+        D = 2e-5 * (self.T / 293.15) ** 1.75
+        Deff, beta = D * self.EPS, D / R  # tortuosity 1; Sh = 2
+        A_, V = 4 * np.pi * R ** 2, 4 / 3 * np.pi * R ** 3
+        for A in (1e-6, 1e-5):
+            kv = self.NU * A * 1e5 * self.CHAR  # steam consumed per volume per unit pore concentration
+            phi = R * np.sqrt(kv / Deff)
+            eta = 3 * (phi / np.tanh(phi) - 1) / phi ** 2
+            exact = self.c_inf() / (1 / (beta * A_) + 1 / (eta * kv * V)) / self.NU  # kg char / s
+            errs = []
+            for N in (10, 20, 40):
+                d = xt.run_particle(self.case(A, N, R, 0.2, 0.1, 0.002)).data
+                rate = -(d["mass"][-1] - d["mass"][-2]) / 0.1
+                errs.append(rate / exact - 1)
+            xt.report("gas-solid, Thiele modulus %.1f (eta %.3f): rate / exact - 1 = %s (N = 10, 20, 40)" % (
+                phi, eta, " ".join("%.2e" % e for e in errs)))
+            self.assertLess(abs(errs[2]), 5e-3)
+            self.assertLess(abs(errs[1]), abs(errs[0]))
+            self.assertLess(abs(errs[2]), abs(errs[1]))
+
+    def test_needs_resolved_pore_gas_and_surface_area(self):
+        c = self.case(1e-6, 10, 1e-3, 1.0, 1.0, 0.1, pore_gas="quasi_steady")
+        del c["conversion"]["ambient_molar_mass"], c["conversion"]["ambient_mass_fractions"]
+        r = xt.run_particle(c, check=False)
+        self.assertNotEqual(r.returncode, 0)
+        self.assertIn("resolved", r.stderr)
+        c = self.case(1e-6, 10, 1e-3, 1.0, 1.0, 0.1)
+        with open(c["conversion"]["mechanism"], "w") as f:
+            f.write((GASIF % (self.NU, 1e-6)).replace(" surface_area 1e5", ""))
+        r = xt.run_particle(c, check=False)
+        self.assertNotEqual(r.returncode, 0)
+        self.assertIn("surface_area", r.stderr)
 
 
 if __name__ == "__main__":

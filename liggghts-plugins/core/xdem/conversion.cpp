@@ -247,7 +247,7 @@ void ThermalSolver::react(Particle& p, double* T, double* Y, double h, Work& w, 
     bool reacting = false;
     for (int j = 0; j < nr; ++j) {
       const int cr = mechanism_.condensed_index(rx[j].reactant);
-      if (cr >= 0 && y[cr] > 0.0 && rx[j].A > 0.0 && !rx[j].surface) reacting = true;
+      if (cr >= 0 && y[cr] > 0.0 && rx[j].A > 0.0 && rx[j].volume_reaction()) reacting = true;
     }
     if (reacting) {
       // Patankar matrix I + hh (D - P) with coefficients coef[j] (flow_j = coef_j y_reactant).
@@ -275,7 +275,7 @@ void ThermalSolver::react(Particle& p, double* T, double* Y, double h, Work& w, 
         for (int s = 0; s < ns; ++s) ysum += y[s];
         for (int j = 0; j < nr; ++j) {
           const int cr = mechanism_.condensed_index(rx[j].reactant);
-          ra[j] = (cr >= 0 && y[cr] > 0.0 && !rx[j].surface) ? rx[j].rate_constant(T0) * std::pow(y[cr], rx[j].order) : 0.0;
+          ra[j] = (cr >= 0 && y[cr] > 0.0 && rx[j].volume_reaction()) ? rx[j].rate_constant(T0) * std::pow(y[cr], rx[j].order) : 0.0;
           rc[j] = ra[j] > 0.0 ? ra[j] / y[cr] : 0.0;
         }
         const double e0 = cell_energy_density(y, T0);
@@ -350,7 +350,7 @@ void ThermalSolver::react(Particle& p, double* T, double* Y, double h, Work& w, 
         auto solve_at = [&](double Tq, double& de) {
           for (int j = 0; j < nr; ++j) {
             const int cr = mechanism_.condensed_index(rx[j].reactant);
-            rc[j] = (cr >= 0 && y0[cr] > 0.0 && !rx[j].surface) ? rx[j].rate_constant(Tq) * std::pow(y0[cr], rx[j].order - 1.0) : 0.0;
+            rc[j] = (cr >= 0 && y0[cr] > 0.0 && rx[j].volume_reaction()) ? rx[j].rate_constant(Tq) * std::pow(y0[cr], rx[j].order - 1.0) : 0.0;
           }
           patankar(hh, y0.data(), rc, ya);
           de = 0.0;
@@ -598,7 +598,7 @@ void ThermalSolver::pore_transport(Particle& p, double* T, double* Y, double* P,
   for (int i = 0; i < nc * ng; ++i) produced += w.step_gas[i];
   for (int c = 0; c < nc; ++c)
     for (int i = 0; i < npc; ++i) held += P[c * npc + i] * w.vol[c];
-  if (produced <= conversion_.pore_skip * held) {
+  if (!mechanism_.has_heterogeneous_reactions() && produced <= conversion_.pore_skip * held) {
     // Negligible release (less than pore_skip of the gas the pores hold): if the pores
     // already hold the ambient gas (mass fractions within pore_skip), skip the solve, let
     // the release leave directly and set the ambient equilibrium at the new T and
@@ -661,23 +661,23 @@ void ThermalSolver::pore_transport(Particle& p, double* T, double* Y, double* P,
   if (!transient)
     for (int c = 0; c < nc; ++c)
       for (int g = 0; g < ng; ++g) held_old[g] += P[c * npc + g] * w.vol[c];
-  const PoreFlow flow = solve_pore_flow(n, p.R, nc, S.data(), T, eps.data(), M.data(), transient ? stor.data() : nullptr,
-                                        hs, conversion_.pressure, model, pg.data());
-  for (int c = 0; c < nc; ++c) w.overpressure = std::max(w.overpressure, flow.p[c] - conversion_.pressure);
-  // Gas-phase reactions (mechanism reactions with a gas reactant), rates per cell.
+  // Reactions in the pores, rates per cell at the step's midpoint (the gas they act on was
+  // released during the step): k eps rho_g at the midpoint, divided by the end-state
+  // eps rho_g the species solver multiplies with.
   const auto& rx = mechanism_.reactions();
   std::vector<std::vector<double>> kc;
   std::vector<PoreGasReaction> prx;
   std::vector<int> rx_index;
   for (std::size_t j = 0; j < rx.size(); ++j) {
-    const int gi = mechanism_.gas_index(rx[j].reactant);
+    const bool het = rx[j].heterogeneous();
+    const int gi = mechanism_.gas_index(het ? rx[j].gas_reactant : rx[j].reactant);
     if (gi < 0) continue;
-    kc.emplace_back(nc);
-    for (int c = 0; c < nc; ++c) {
-      // k eps rho_g at the midpoint, divided by the end-state eps rho_g the solver multiplies with
-      const double Tm = 0.5 * (T[c] + w.T_step0[c]), em = 0.5 * (eps[c] + w.eps_step0[c]);
-      kc.back()[c] = rx[j].rate_constant(Tm) * (em / eps[c]) * (T[c] / Tm);
-    }
+    kc.emplace_back(nc, 0.0);
+    if (!het)
+      for (int c = 0; c < nc; ++c) {
+        const double Tm = 0.5 * (T[c] + w.T_step0[c]), em = 0.5 * (eps[c] + w.eps_step0[c]);
+        kc.back()[c] = rx[j].rate_constant(Tm) * (em / eps[c]) * (T[c] / Tm);
+      }
     PoreGasReaction r;
     r.reactant = gi;
     for (std::size_t q = 0; q < rx[j].products.size(); ++q) {
@@ -688,22 +688,89 @@ void ThermalSolver::pore_transport(Particle& p, double* T, double* Y, double* P,
     rx_index.push_back(int(j));
   }
   for (std::size_t j = 0; j < prx.size(); ++j) prx[j].k = kc[j].data();
-  const PoreSpeciesResult res = transport_pore_species(n, p.R, nc, npc, P, src.data(), eps.data(), flow, D.data(),
-                                                       p.beta0, Yinf.data(), hs, prx);
+  // Gas-solid reactions (eq. 8: inner surface S = surface_area rho_s): over the step the solid
+  // loses dm_s = rho_s (1 - exp(-a c h)) per volume (exact for a pore concentration c held
+  // fixed; a = k(T) surface_area), always less than it has.  That mass enters the pore gas
+  // as an explicit source of the products (and of continuity); the gas reactant is consumed
+  // implicitly (positive for any step) at the rate that matches nu dm_s at c.  c is iterated
+  // to the end-of-step concentration, which makes the stoichiometry exact.
+  std::vector<double> P0(P, P + std::size_t(nc) * npc), S0(S), src0(src), dms(std::size_t(rx.size()) * nc, 0.0);
+  std::vector<double> cstar(std::size_t(rx.size()) * nc, 0.0);
+  const bool het = mechanism_.has_heterogeneous_reactions();
+  for (std::size_t q = 0; q < prx.size(); ++q)
+    if (rx[rx_index[q]].heterogeneous())
+      for (int c = 0; c < nc; ++c) cstar[q * nc + c] = P0[c * npc + prx[q].reactant] / eps[c];
+  PoreFlow flow;
+  PoreSpeciesResult res;
+  for (int pass = 0; pass < (het ? 20 : 1); ++pass) {
+    if (het) {
+      S = S0;
+      src = src0;
+      for (std::size_t q = 0; q < prx.size(); ++q) {
+        const Reaction& r = rx[rx_index[q]];
+        if (!r.heterogeneous()) continue;
+        const int cs = mechanism_.condensed_index(r.reactant);
+        for (int c = 0; c < nc; ++c) {
+          const double Tm = 0.5 * (T[c] + w.T_step0[c]);
+          const double rho_s = Y[c * ns + cs], cg = cstar[q * nc + c];
+          const double a = r.rate_constant(Tm) * sp[r.reactant].surface_area;  // m^3/(kg s)
+          const double z = a * cg * h;
+          const double frac = z > 1e-9 ? -std::expm1(-z) : z;       // share of the solid consumed
+          const double per_c = z > 1e-9 ? frac / cg : a * h;          // frac / c (finite as c -> 0)
+          const double m = rho_s * frac / h;                          // kg/(m^3 s) of solid
+          dms[q * nc + c] = m;
+          kc[q][c] = r.gas_ratio * rho_s * per_c / (h * eps[c]);      // gas sink k eps c = nu m at c
+          S[c] += m;
+          for (std::size_t k = 0; k < prx[q].products.size(); ++k) src[c * npc + prx[q].products[k]] += prx[q].yields[k] * m;
+        }
+      }
+      std::copy(P0.begin(), P0.end(), P);
+    }
+    flow = solve_pore_flow(n, p.R, nc, S.data(), T, eps.data(), M.data(), transient ? stor.data() : nullptr, hs,
+                           conversion_.pressure, model, pg.data());
+    res = transport_pore_species(n, p.R, nc, npc, P, src.data(), eps.data(), flow, D.data(), p.beta0, Yinf.data(), hs,
+                                 prx);
+    if (!het) break;
+    double change = 0.0;
+    for (std::size_t q = 0; q < prx.size(); ++q)
+      if (rx[rx_index[q]].heterogeneous())
+        for (int c = 0; c < nc; ++c) {
+          const double cn = P[c * npc + prx[q].reactant] / eps[c], co = cstar[q * nc + c];
+          change = std::max(change, std::fabs(cn - co) / std::max(std::max(cn, co), 1e-300));
+          cstar[q * nc + c] = cn;
+        }
+    if (change < 1e-10) break;
+  }
+  for (int c = 0; c < nc; ++c) w.overpressure = std::max(w.overpressure, flow.p[c] - conversion_.pressure);
   for (int g = 0; g < ng; ++g) (*tally.gas)[g] += res.released[g] * factor * per;
   if (!transient)
     for (int c = 0; c < nc; ++c)
       for (int g = 0; g < ng; ++g) held_old[g] -= P[c * npc + g] * w.vol[c];
   for (int g = 0; g < ng && !transient; ++g) (*tally.gas)[g] += held_old[g];
-  // Heat of the gas-phase reactions goes to the cell's condensed phase (gas c_p neglected, eq. 9).
-  for (std::size_t j = 0; j < prx.size(); ++j)
+  // Heats go to the cell's condensed phase (gas c_p neglected, eq. 9); a gas-solid reaction
+  // also takes its solid, which leaves with its sensible energy (as for volume reactions).
+  for (std::size_t q = 0; q < prx.size(); ++q) {
+    const Reaction& r = rx[rx_index[q]];
     for (int c = 0; c < nc; ++c) {
-      const double de = res.converted[j * nc + c] * factor * per * rx[rx_index[j]].dh;
-      if (de == 0.0) continue;
       double* yc = Y + c * ns;
-      T[c] = cell_temperature(yc, cell_energy_density(yc, T[c]) - de / w.vol[c], T[c]);
-      tally.q_reaction += de;
+      const double e0 = cell_energy_density(yc, T[c]);
+      if (r.heterogeneous()) {
+        const int cs = mechanism_.condensed_index(r.reactant);
+        const double m = dms[q * nc + c] * h;  // kg/m^3 of solid consumed
+        if (!(m > 0.0)) continue;
+        const double sens = sp[r.reactant].sensible(T[c]);
+        yc[cs] = std::max(0.0, yc[cs] - m);
+        tally.q_reaction += m * w.vol[c] * r.dh;
+        tally.h_out += m * w.vol[c] * sens;
+        T[c] = cell_temperature(yc, e0 - m * (r.dh + sens), T[c]);
+      } else {
+        const double de = res.converted[q * nc + c] * factor * per * r.dh;
+        if (de == 0.0) continue;
+        T[c] = cell_temperature(yc, e0 - de / w.vol[c], T[c]);
+        tally.q_reaction += de;
+      }
     }
+  }
 }
 
 // ---- surface reactions: shrinking particle ---------------------------------------------------
@@ -887,8 +954,10 @@ void ThermalSolver::advance_converting(std::size_t k, double interval, const Par
   double Ts0 = surface_temperature(T, Y, p.R, p.Tg, p.alpha, p.G, p.Psurf);
   const double a_eff = p.alpha + 4.0 * material_.emissivity * kStefanBoltzmann * Ts0 * Ts0 * Ts0;
   const double Bi = a_eff * p.R / mixture_conductivity(Y + (N - 1) * ns, Ts0);
+  // The Biot criterion is thermal; the resolved pore gas needs its cells (diffusion-limited
+  // gas-solid reactions, tar residence), so 'auto' does not lump it.
   p.lumped = settings_.lumped == LumpedMode::always ||
-             (settings_.lumped == LumpedMode::automatic && Bi < settings_.biot_lumped);
+             (settings_.lumped == LumpedMode::automatic && Bi < settings_.biot_lumped && !npc);
   p.nc = p.lumped ? 1 : N;
   const double scale = p.Rn * p.R;
   if (p.lumped) {

@@ -108,12 +108,15 @@ void Mechanism::statement(const std::vector<std::string>& tok, const std::string
       } else if (key == "molar_mass") {
         if (i >= tok.size()) fail(where, "'molar_mass' needs a value");
         s.molar_mass = num(tok[i++], where, key);
+      } else if (key == "surface_area") {
+        if (i >= tok.size()) fail(where, "'surface_area' needs a value");
+        s.surface_area = num(tok[i++], where, key);
       } else
-        fail(where, "unknown species keyword '" + key + "'; allowed: cp, conductivity, density, molar_mass");
+        fail(where, "unknown species keyword '" + key + "'; allowed: cp, conductivity, density, molar_mass, surface_area");
     }
   } else if (kw == "reaction") {
-    // reaction NAME R -> [y] P [+ [y] P ...] A a Ea e [order n] dh h
-    if (tok.size() < 5) fail(where, "expected 'reaction NAME REACTANT -> [yield] PRODUCT [+ ...] A .. Ea .. dh ..'");
+    // reaction NAME R [+ [nu] GAS] -> [y] P [+ [y] P ...] A a Ea e [order n] dh h
+    if (tok.size() < 5) fail(where, "expected 'reaction NAME REACTANT [+ [ratio] GAS] -> [yield] PRODUCT [+ ...] A .. Ea .. dh ..'");
     Reaction r;
     r.name = tok[1];
     int existing = -1;
@@ -122,8 +125,19 @@ void Mechanism::statement(const std::vector<std::string>& tok, const std::string
     if (existing >= 0 && !replace) fail(where, "reaction '" + r.name + "' defined twice");
     r.reactant = find(tok[2]);
     if (r.reactant < 0) fail(where, "reactant '" + tok[2] + "' is not a declared species");
-    if (tok[3] != "->") fail(where, "expected '->' after the reactant, got '" + tok[3] + "'");
-    std::size_t i = 4;
+    std::size_t i = 3;
+    if (tok[i] == "+") {  // heterogeneous: SOLID + [ratio] GAS
+      ++i;
+      r.gas_ratio = 1.0;
+      if (i < tok.size() && is_number(tok[i])) r.gas_ratio = num(tok[i++], where, "gas ratio");
+      if (i >= tok.size()) fail(where, "'+' needs a gas reactant");
+      r.gas_reactant = find(tok[i]);
+      if (r.gas_reactant < 0) fail(where, "gas reactant '" + tok[i] + "' is not a declared species");
+      if (!(r.gas_ratio > 0.0)) fail(where, "the gas ratio (kg of gas per kg of solid) must be > 0");
+      ++i;
+    }
+    if (i >= tok.size() || tok[i] != "->") fail(where, "expected '->' after the reactants, got '" + (i < tok.size() ? tok[i] : std::string("end of line")) + "'");
+    ++i;
     bool have_A = false, have_E = false, have_dh = false;
     for (;;) {
       if (i >= tok.size()) fail(where, "product list ends early");
@@ -134,7 +148,7 @@ void Mechanism::statement(const std::vector<std::string>& tok, const std::string
       }
       const int p = find(tok[i]);
       if (p < 0) fail(where, "product '" + tok[i] + "' is not a declared species");
-      if (p == r.reactant) fail(where, "product '" + tok[i] + "' equals the reactant");
+      if (p == r.reactant || p == r.gas_reactant) fail(where, "product '" + tok[i] + "' equals a reactant");
       if (!(y > 0.0 && y <= 1.0)) fail(where, "yield of '" + tok[i] + "' must be in (0, 1]");
       r.products.push_back(p);
       r.yields.push_back(y);
@@ -210,9 +224,11 @@ void Mechanism::finish() {
   }
   has_gas_reactions_ = false;
   has_surface_reactions_ = false;
+  has_heterogeneous_reactions_ = false;
   for (const auto& r : reactions_) {
     if (species_[r.reactant].phase == Phase::gas) has_gas_reactions_ = true;
     if (r.surface) has_surface_reactions_ = true;
+    if (r.heterogeneous()) has_heterogeneous_reactions_ = true;
   }
 }
 
@@ -223,6 +239,7 @@ void Mechanism::validate() const {
       bad("species '" + s.name + "': cp must be > 0 (J/(kg K)) for 200 K <= T <= 3000 K");
     if (s.phase != Phase::gas) {
       if (!(s.density > 0.0)) bad("species '" + s.name + "': density (intrinsic) must be > 0 (kg/m3)");
+      if (!(s.surface_area >= 0.0)) bad("species '" + s.name + "': surface_area must be >= 0 (m2/kg)");
       if (s.conductivity.min_on(200.0, 3000.0) < 0.0)
         bad("species '" + s.name + "': conductivity must be >= 0 (W/(m K))");
     } else if (!(s.molar_mass > 0.0)) {
@@ -242,6 +259,17 @@ void Mechanism::validate() const {
       if (gas_reactant && species_[p].phase != Phase::gas)
         bad(w + "a gas-phase reactant may only give gas products (no deposition in this version)");
     if (gas_reactant && r.order != 1.0) bad(w + "gas-phase reactions must be first order (order 1) in this version");
+    if (r.heterogeneous()) {
+      const Species& sol = species_[r.reactant];
+      if (sol.phase != Phase::solid) bad(w + "the first reactant of a gas-solid reaction must be a solid");
+      if (species_[r.gas_reactant].phase != Phase::gas) bad(w + "the second reactant ('+ GAS') must be a gas");
+      if (!(sol.surface_area > 0.0))
+        bad(w + "gas-solid reaction needs 'surface_area' (m2/kg) > 0 of species '" + sol.name + "' (eq. 8)");
+      if (r.surface) bad(w + "a gas-solid reaction acts in the pores; it cannot also be 'surface'");
+      if (r.order != 1.0) bad(w + "gas-solid reactions are first order in the gas in this version");
+      for (int p : r.products)
+        if (species_[p].phase != Phase::gas) bad(w + "gas-solid reactions may only give gas products in this version");
+    }
     if (r.surface) {
       if (gas_reactant) bad(w + "a surface reaction needs a condensed reactant (e.g. char)");
       for (int p : r.products)

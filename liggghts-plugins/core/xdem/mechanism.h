@@ -25,6 +25,7 @@ struct Species {
   Polynomial conductivity{0.1};      // W/(m K), intrinsic (condensed only), lambda_i in eq. 10
   double density = 1500.0;           // kg/m^3, intrinsic (condensed only): volume fraction = rho_i / density
   double molar_mass = 0.03;          // kg/mol (gas only; ideal gas in the pores)
+  double surface_area = 0.0;         // m^2/kg, specific inner surface of a solid: S = surface_area rho_i (eq. 8)
   // Sensible energy/enthalpy per kg relative to 298.15 K.
   double sensible(double T) const;
 };
@@ -45,6 +46,14 @@ struct Reaction {
   // A exp(-Ea/(R T)) x_reactant kg/(m^2 s) (x = mass fraction in the outer cell), the
   // surface recedes, gas products leave directly.  A in kg/(m^2 s) then.
   bool surface = false;
+  // Heterogeneous (gas-solid) reaction in the pores: SOLID + gas_ratio GAS -> products, rate
+  // A exp(-Ea/(R T)) S c_gas kg of solid/(m^3 s), S = surface_area rho_solid (eq. 8), c_gas =
+  // rho_g Y_gas (kg/m^3 of pore gas); A in m/s; yields of the (1 + gas_ratio) kg of products.
+  // Needs the resolved pore gas.
+  int gas_reactant = -1;
+  double gas_ratio = 0.0;  // kg of gas per kg of solid
+  bool heterogeneous() const { return gas_reactant >= 0; }
+  bool volume_reaction() const { return !surface && gas_reactant < 0; }  // condensed, per cell volume
   double rate_constant(double T) const;
 };
 
@@ -86,6 +95,7 @@ class Mechanism {
   int gas_index(int species) const { return gas_index_[species]; }
   bool has_gas_reactions() const { return has_gas_reactions_; }
   bool has_surface_reactions() const { return has_surface_reactions_; }
+  bool has_heterogeneous_reactions() const { return has_heterogeneous_reactions_; }
   bool empty() const { return species_.empty(); }
   void validate() const;  // throws std::invalid_argument
   std::string summary() const;
@@ -99,6 +109,7 @@ class Mechanism {
   std::vector<int> condensed_, gases_, cond_index_, gas_index_;
   bool has_gas_reactions_ = false;
   bool has_surface_reactions_ = false;
+  bool has_heterogeneous_reactions_ = false;
 };
 
 }  // namespace xdem

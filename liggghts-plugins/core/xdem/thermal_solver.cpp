@@ -100,6 +100,9 @@ ThermalSolver::ThermalSolver(Geometry geometry, const ThermalMaterial& material,
   conversion_ = conversion;
   if (converting() && mechanism_.condensed().empty())
     throw std::invalid_argument("mechanism: at least one condensed species is needed");
+  if (mechanism_.has_heterogeneous_reactions() && conversion_.pore_gas != PoreGas::resolved)
+    throw std::invalid_argument("mechanism: gas-solid reactions (REACTANT + GAS -> ...) need the resolved pore gas "
+                                "(pore_gas resolved)");
   bool constant = material_.emissivity == 0.0 && material_.pore_diameter == 0.0;
   for (int s : mechanism_.condensed())
     constant = constant && mechanism_.species()[s].specific_heat.is_constant() &&
