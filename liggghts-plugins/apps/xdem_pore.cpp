@@ -2,12 +2,13 @@
 // xdem-pore: drive the pore-gas transport of the particle core for verification.
 //   xdem-pore darcy   key=value ...  -> CSV r,p   steady pressure (eq. 1-2, Darcy-Forchheimer)
 //   xdem-pore species key=value ...  -> CSV r,p,rho,Y_tar,Y_gas,Y_carrier at the end (eq. 1-4, 13, 15):
-//       tar released at ftar*S0 and cracking to gas at k, gas at (1-ftar)*S0, inert carrier;
+//       tar released at ftar*S and cracking to gas at k, gas at (1-ftar)*S, inert carrier;
 //       steps = 0: steady state; history=PATH writes inventories and outflows per step.
 // keys: geometry (0 slab, 1 cylinder, 2 sphere), R (m), N, K (m2, 0 = uniform p), mu (Pa s),
 // C (1/m, Forchheimer), M (kg/mol), T (K; T1 at t_end), ps (Pa), S0 (kg/(m3 s)), profile
-// (darcy: uniform|linear S = S0 r/R), eps, D (m2/s molecular), tau (tortuosity), beta (m/s,
-// film coefficient without blowing), yinf (ambient gas mass fraction), k (1/s), t_end (s), steps.
+// (uniform S = S0 | linear S = S0 r/R, cell-averaged; default linear for darcy, uniform for
+// species), eps, D (m2/s molecular), tau (tortuosity), beta (m/s, film coefficient without
+// blowing), yinf (ambient gas mass fraction), k (1/s), t_end (s), steps.
 #include "xdem/pore_transport.h"
 
 #include <cmath>
@@ -25,7 +26,7 @@ int main(int argc, char** argv) {
   }
   std::map<std::string, std::string> kv = {{"geometry", "2"}, {"R", "0.005"}, {"N", "16"}, {"K", "1e-14"},
                                            {"mu", "3e-5"}, {"M", "0.03"}, {"T", "800"}, {"ps", "101325"},
-                                           {"S0", "1"}, {"profile", "linear"}, {"D", "1e-6"}, {"eps", "0.5"},
+                                           {"S0", "1"}, {"profile", ""}, {"D", "1e-6"}, {"eps", "0.5"},
                                            {"beta", "1e6"}, {"t_end", "10"},
                                            {"steps", "100"}, {"C", "0"}, {"ftar", "0"}, {"k", "0"}, {"tau", "1"},
                                            {"yinf", "0"}, {"T1", "800"}, {"history", ""}};
@@ -43,21 +44,21 @@ int main(int argc, char** argv) {
     const int g = int(num("geometry")), N = int(num("N"));
     const double R = num("R");
     const std::string mode = argv[1];
-    if (mode == "darcy") {
-      std::vector<double> S(N), T(N, num("T"));
+    if (N < 1) throw std::invalid_argument("N must be >= 1 (got " + kv["N"] + ")");
+    const std::string profile = kv["profile"].empty() ? (mode == "darcy" ? "linear" : "uniform") : kv["profile"];
+    if (profile != "uniform" && profile != "linear")
+      throw std::invalid_argument("profile must be uniform or linear (got '" + profile + "')");
+    // Source per cell: S0, or the cell average of S0 r/R (exact volume average over the shell).
+    std::vector<double> S(N, num("S0"));
+    if (profile == "linear")
       for (int i = 0; i < N; ++i) {
-        const double r = (i + 0.5) * R / N;
-        // cell average of S0 r/R for the linear profile (exact volume average over the shell)
-        if (kv["profile"] == "linear") {
-          const double a = i * R / N, b = (i + 1) * R / N, n = g;
-          const double num_ = (std::pow(b, n + 2) - std::pow(a, n + 2)) / (n + 2);
-          const double den = (std::pow(b, n + 1) - std::pow(a, n + 1)) / (n + 1);
-          S[i] = num("S0") * num_ / den / R;
-        } else {
-          S[i] = num("S0");
-        }
-        (void)r;
+        const double a = i * R / N, b = (i + 1) * R / N, n = g;
+        const double num_ = (std::pow(b, n + 2) - std::pow(a, n + 2)) / (n + 2);
+        const double den = (std::pow(b, n + 1) - std::pow(a, n + 1)) / (n + 1);
+        S[i] = num("S0") * num_ / den / R;
       }
+    if (mode == "darcy") {
+      std::vector<double> T(N, num("T"));
       std::vector<double> eps(N, num("eps")), M(N, num("M"));
       xdem::PoreFlowModel model;
       model.permeability = num("K");
@@ -67,16 +68,17 @@ int main(int argc, char** argv) {
       std::printf("r,p\n");
       for (int i = 0; i < N; ++i) std::printf("%.17g,%.17g\n", (i + 0.5) * R / N, p[i]);
     } else if (mode == "species") {
-      // Three components: tar (released at ftar S0), gas (at (1 - ftar) S0, also the product of
-      // tar cracking at rate k), carrier (ambient, inert).  Uniform source; T ramps linearly
+      // Three components: tar (released at ftar S), gas (at (1 - ftar) S, also the product of
+      // tar cracking at rate k), carrier (ambient, inert).  S per profile; T ramps linearly
       // from T to T1 over t_end (storage: the pores expel gas as they heat).
       const int nc = 3, steps = int(num("steps"));
-      const double S0 = num("S0"), ft = num("ftar"), eps0 = num("eps"), Deff = num("D") * eps0 / num("tau");
+      const double ft = num("ftar"), eps0 = num("eps"), Deff = num("D") * eps0 / num("tau");
+      if (!(eps0 > 0.0 && eps0 <= 1.0)) throw std::invalid_argument("eps must be in (0, 1] (got " + kv["eps"] + ")");
       const double Yinf[3] = {0.0, num("yinf"), 1.0 - num("yinf")};
-      std::vector<double> eps(N, eps0), M(N, num("M")), T(N, num("T")), S(N, S0), s(N * nc), Dv(N, Deff), k(N, num("k"));
+      std::vector<double> eps(N, eps0), M(N, num("M")), T(N, num("T")), s(N * nc), Dv(N, Deff), k(N, num("k"));
       for (int i = 0; i < N; ++i) {
-        s[i * nc + 0] = ft * S0;
-        s[i * nc + 1] = (1.0 - ft) * S0;
+        s[i * nc + 0] = ft * S[i];
+        s[i * nc + 1] = (1.0 - ft) * S[i];
         s[i * nc + 2] = 0.0;
       }
       xdem::PoreFlowModel model;

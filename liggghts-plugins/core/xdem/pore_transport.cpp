@@ -9,6 +9,7 @@
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
+#include <string>
 
 namespace xdem {
 
@@ -53,9 +54,13 @@ PoreFlow solve_pore_flow(int n, double R, int N, const double* S, const double* 
                          const double* M, const double* storage_old, double h, double p_s,
                          const PoreFlowModel& model, const double* p_guess) {
   check(n, R, N);
-  if (!(p_s > 0.0)) throw std::invalid_argument("pore flow: surface pressure must be > 0");
-  if (!(model.permeability >= 0.0) || !(model.viscosity > 0.0) || !(model.forchheimer >= 0.0))
-    throw std::invalid_argument("pore flow: permeability >= 0, viscosity > 0, Forchheimer coefficient >= 0 required");
+  if (!(p_s > 0.0)) throw std::invalid_argument("pore flow: surface pressure must be > 0 Pa (got " + fmt(p_s) + ")");
+  if (!(model.permeability >= 0.0))
+    throw std::invalid_argument("pore flow: permeability must be >= 0 m2 (got " + fmt(model.permeability) + ")");
+  if (!(model.viscosity > 0.0))
+    throw std::invalid_argument("pore flow: gas viscosity must be > 0 Pa s (got " + fmt(model.viscosity) + ")");
+  if (!(model.forchheimer >= 0.0))
+    throw std::invalid_argument("pore flow: Forchheimer coefficient must be >= 0 1/m (got " + fmt(model.forchheimer) + ")");
   const bool storage = storage_old && h > 0.0;
   const double dr = R / N;
   std::vector<double> V(N), q(N);  // shell volumes, M/(R_g T) per cell
@@ -146,7 +151,11 @@ PoreSpeciesResult transport_pore_species(int n, double R, int N, int nc, double*
   check(n, R, N);
   if (nc < 1 || int(flow.G.size()) != N + 1 || int(flow.rho.size()) != N)
     throw std::invalid_argument("transport_pore_species: flow does not match the cells");
-  if (!(beta0 >= 0.0)) throw std::invalid_argument("transport_pore_species: beta0 must be >= 0");
+  if (!(beta0 >= 0.0)) throw std::invalid_argument("transport_pore_species: beta0 must be >= 0 m/s (got " + fmt(beta0) + ")");
+  for (int i = 0; i < N; ++i)
+    if (!(D_eff[i] >= 0.0))
+      throw std::invalid_argument("transport_pore_species: effective diffusivity must be >= 0 m2/s (got " +
+                                  fmt(D_eff[i]) + " in cell " + std::to_string(i) + ")");
   const double dr = R / N;
   const bool steady = !(h > 0.0);
   std::vector<double> V(N), stor(N), a(N + 1, 0.0);
@@ -175,6 +184,8 @@ PoreSpeciesResult transport_pore_species(int n, double R, int N, int nc, double*
     std::vector<int> indeg(nc, 0);
     for (const auto& r : reactions) {
       if (r.reactant < 0 || r.reactant >= nc || !r.k) throw std::invalid_argument("pore reaction: bad reactant or no rate");
+      if (r.yields.size() != r.products.size())
+        throw std::invalid_argument("pore reaction: one yield per product required");
       for (int p : r.products) {
         if (p < 0 || p >= nc) throw std::invalid_argument("pore reaction: bad product");
         ++indeg[p];
