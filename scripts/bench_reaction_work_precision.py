@@ -4,7 +4,8 @@
 Euler variant, fixed steps and adaptive tolerances) against an independent reference:
 the same semi-discrete equations (cell-centred FV, eq. 9-10, Groenli primary reactions
 of Table 2) re-implemented here in Python and integrated with SciPy BDF at rtol 1e-10.
-Also the cost per particle update with all physics on versus automatic skipping.
+Also the cost per particle update with all physics on (quasi-steady or resolved pore gas)
+versus switching parts off and the automatic skipping of the pore-gas solve.
 
 Usage: scripts/bench_reaction_work_precision.py [--out DIR]   (XDEM_BUILD selects the build)
 Writes DIR/reaction_work_precision.{csv,png} and prints the tables."""
@@ -164,11 +165,18 @@ def main():
     variants.append(("gronli + drying + tar cracking + Stefan", full))
     skip = json.loads(json.dumps(full))
     skip["conversion"]["pore_gas"] = False
-    variants.append(("same, pore gas skipped", skip))
+    variants.append(("same, pore gas off", skip))
+    res = json.loads(json.dumps(full))
+    res["conversion"].update({"pore_gas": "resolved", "permeability": 1e-14, "forchheimer": 1e5})
+    variants.append(("same, resolved pore gas (Darcy-Forchheimer)", res))
+    noskip = json.loads(json.dumps(res))
+    noskip["conversion"]["pore_skip"] = 0.0
+    variants.append(("same, resolved, never skipped", noskip))
     lump = json.loads(json.dumps(full))
     lump["solver"]["lumped"] = "always"
     variants.append(("same, lumped", lump))
     for label, c in variants:
+        c["end_time"] = 3000.0  # includes the time after pyrolysis, where skipping acts
         path = os.path.join(tmp, "v.json")
         json.dump(c, open(path, "w"))
         best = None
@@ -178,7 +186,7 @@ def main():
             s = json.load(open(os.path.join(tmp, "vs.json")))
             per = s["cpu_time_s"] / max(1, s["steps"])
             best = per if best is None else min(best, per)
-        print("  %-42s %8.2f us per step (%d steps, pore-gas steps %s)" % (label, best * 1e6, s["steps"],
+        print("  %-46s %8.2f us per step (%d steps, pore-gas steps %s)" % (label, best * 1e6, s["steps"],
                                                                           s.get("pore_gas_steps", "-")))
 
 

@@ -20,6 +20,27 @@ MODELS = [
                                 "statements": ["reaction k_G1 wood -> gas A 1.35e9 Ea 123.1e3 dh 4.5e6"]}),
     ("gronli", {"mechanism": "gronli"}),
 ]
+# Groenli with the three pore-gas models (mechanism.md "Pore gas"); permeability 1e-14 m2
+# (beech, literature; Table 1's 0.02 m2 is a misprint), tortuosity 1 (Table 1).
+PORE_MODELS = [
+    ("pore gas off", {"mechanism": "gronli", "pore_gas": "off"}),
+    ("quasi-steady (default)", {"mechanism": "gronli", "pore_gas": "quasi_steady", "permeability": 1e-14}),
+    ("resolved", {"mechanism": "gronli", "pore_gas": "resolved", "permeability": 1e-14, "tortuosity": 1.0}),
+    ("resolved, no diffusion", {"mechanism": "gronli", "pore_gas": "resolved", "permeability": 1e-14,
+                                "diffusivity": 1e-12}),
+]
+
+
+def run_case(name, conv):
+    c = json.loads(json.dumps(BASE))
+    c["conversion"].update(conv)
+    path = os.path.join(OUT, name + ".json")
+    json.dump(c, open(path, "w"), indent=1)
+    subprocess.run([EXE, "--case", path, "--output", os.path.join(OUT, name + ".csv"),
+                    "--h5", os.path.join(OUT, name + ".h5"),
+                    "--summary", os.path.join(OUT, name + ".summary.json"), "--quiet"], check=True)
+    return (np.genfromtxt(os.path.join(OUT, name + ".csv"), delimiter=",", names=True),
+            json.load(open(os.path.join(OUT, name + ".summary.json"))))
 
 
 def main():
@@ -28,15 +49,7 @@ def main():
     os.makedirs(OUT, exist_ok=True)
     res = {}
     for k, (label, conv) in enumerate(MODELS):
-        c = json.loads(json.dumps(BASE))
-        c["conversion"].update(conv)
-        name = "model%d" % k
-        path = os.path.join(OUT, name + ".json")
-        json.dump(c, open(path, "w"), indent=1)
-        subprocess.run([EXE, "--case", path, "--output", os.path.join(OUT, name + ".csv"),
-                        "--h5", os.path.join(OUT, name + ".h5"),
-                        "--summary", os.path.join(OUT, name + ".summary.json"), "--quiet"], check=True)
-        res[label] = np.genfromtxt(os.path.join(OUT, name + ".csv"), delimiter=",", names=True)
+        res[label] = run_case("model%d" % k, conv)[0]
     print("%-36s %8s %8s %8s %10s %10s" % ("model", "t10 s", "t50 s", "t90 s", "residue", "max Tc K"))
     for label, d in res.items():
         loss = 1 - d["mass"] / d["mass"][0]
@@ -63,6 +76,32 @@ def main():
     fig.tight_layout()
     fig.savefig(os.path.join(OUT, "pyrolysis.png"), dpi=110)
     print("wrote", os.path.join(OUT, "pyrolysis.png"))
+
+    # Pore-gas models (Groenli): tar and gas yields, overpressure, cost.
+    pores = {label: run_case("pores%d" % k, conv) for k, (label, conv) in enumerate(PORE_MODELS)}
+    print("\n%-26s %10s %10s %12s %10s %12s" % ("Groenli, pore gas", "tar yield", "gas yield", "max dp Pa",
+                                                 "solves", "CPU ms"))
+    for label, (d, summ) in pores.items():
+        m0 = d["mass"][0]
+        print("%-26s %10.4f %10.4f %12.0f %10d %12.2f" % (label, d["released_tar"][-1] / m0, d["released_gas"][-1] / m0,
+                                                        summ["pore_overpressure_max"], summ["pore_gas_steps"],
+                                                        1e3 * summ["cpu_time_s"]))
+    fig, ax = plt.subplots(figsize=(6, 4.2))
+    d_off = pores["pore gas off"][0]
+    for label, (d, _) in pores.items():
+        if label == "pore gas off":
+            continue
+        out = d["released_tar"] + (d["held_tar"] if "held_tar" in d.dtype.names else 0.0)
+        ok = d_off["released_tar"] > 1e-3 * d_off["released_tar"][-1]
+        ax.plot(d["time"][ok], 100 * (1 - out[ok] / d_off["released_tar"][ok]), label=label)
+    ax.set_xlabel("time (s)")
+    ax.set_ylabel("tar cracked in the pores so far (% of the primary tar)")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8)
+    ax.set_title("Groenli k_G2 in the pores: three pore-gas models")
+    fig.tight_layout()
+    fig.savefig(os.path.join(OUT, "pore_gas.png"), dpi=110)
+    print("wrote", os.path.join(OUT, "pore_gas.png"))
 
 
 if __name__ == "__main__":
