@@ -73,8 +73,21 @@ class LiggghtsReaction(unittest.TestCase):
         # per-particle pore state migrates and restarts; 1 vs 2 ranks; mass incl. the gas held.
         opts = {"pore_opts": "pore_gas resolved pore_permeability 1e-14 pore_forchheimer 1e5 "
                              "ambient_mass_fraction vapour 0.05", "held_expr": "f_xc[16]"}
-        _, a, ta = self.react("p1", extra=opts)
-        _, b, tb = self.react("p2", px=2, np_ranks=2, extra=opts)
+        h5 = " h5_every 1000 h5_fields temperature,pore_gas h5_file "
+        _, a, ta = self.react("p1", extra=dict(opts, pore_opts=opts["pore_opts"] + h5 + "p1.h5"))
+        _, b, tb = self.react("p2", px=2, np_ranks=2, extra=dict(opts, pore_opts=opts["pore_opts"] + h5 + "p2.h5"))
+        # HDF5 pore-gas profiles: mass fractions in [0, 1] summing to 1, the same on 1 and 2 ranks.
+        import h5py
+        with h5py.File(os.path.join(self.tmp, "p1.h5"), "r") as f1, h5py.File(os.path.join(self.tmp, "p2.h5"), "r") as f2:
+            last = sorted(f1["snapshots"])[-1]
+            g1, g2 = f1["snapshots"][last]["pore_gas"], f2["snapshots"][last]["pore_gas"]
+            self.assertEqual(sorted(g1), ["carrier", "gas", "tar", "vapour"])
+            total = sum(g1[k][()] for k in g1)
+            self.assertLess(np.abs(total - 1).max(), 1e-12)
+            for k in g1:
+                self.assertTrue(np.all((g1[k][()] >= 0) & (g1[k][()] <= 1)))
+                self.assertLess(np.abs(g1[k][()] - g2[k][()]).max(), 1e-12)
+            self.assertGreater(g1["tar"][()].max(), 0.01)  # tar-laden pores during pyrolysis
         scale = np.abs(a).max(axis=0) + 1e-300
         self.assertLess((np.abs(a - b) / scale).max(), 1e-12)
         for k in ("xc", "xc[9]", "xc[10]", "xc[14]", "msum", "held"):
