@@ -1026,7 +1026,10 @@ void ThermalSolver::advance_converting(std::size_t k, double interval, const Par
     for (int i = 0; i < nc * ns; ++i) Y[i] = w.y_save[i];
     for (int i = 0; i < nc * npc; ++i) P[i] = w.pore_save[i];
   };
-  auto accept = [&](double h, const double qs[4], const Tally& tally) {
+  // The boundary energies and tally of the step being tried, booked when accepted.
+  double qs[4];
+  Tally tally;
+  auto accept = [&](double h) {
     for (int m = 0; m < 4; ++m) q[m] += qs[m];
     q_reaction += tally.q_reaction;
     h_out += tally.h_out;
@@ -1038,7 +1041,6 @@ void ThermalSolver::advance_converting(std::size_t k, double interval, const Par
     if (tally.pore) ++pore_steps;
     if (blow) *blow = b / (h * p.area);
     p.alpha = corrected_alpha();
-    ++steps;
   };
   // A particle converted completely (mean condensed density below min_density) has no
   // heat capacity left: hold it at the surface equilibrium temperature, the (tiny)
@@ -1079,73 +1081,16 @@ void ThermalSolver::advance_converting(std::size_t k, double interval, const Par
     t.gas = &gas_step;
     return t;
   };
-
-  if (interval > 0.0 && settings_.time_step > 0.0) {
-    const long nsteps = std::max(1L, long(std::ceil(interval / settings_.time_step * (1.0 - 1e-12))));
-    if (nsteps > settings_.max_substeps)
-      throw std::runtime_error("advance: " + std::to_string(nsteps) + " fixed steps needed, more than max_substeps");
-    const double h = interval / double(nsteps);
-    for (long s = 0; s < nsteps; ++s) {
-      if (mean_density() < conversion_.min_density) {
-        burn_out();
-        break;
-      }
-      double qs[4] = {0, 0, 0, 0};
-      Tally tally = fresh_tally();
-      try {
-        split_step(h, false, qs, tally);
-      } catch (const std::runtime_error& e) {
-        throw std::runtime_error(std::string(e.what()) + " with the fixed time_step " + fmt(h) +
-                                 " s; use a smaller time_step or adaptive stepping");
-      }
-      accept(h, qs, tally);
-    }
-  } else if (interval > 0.0) {
-    const int p_order = order();
-    double h = (hint && *hint > 0.0) ? *hint : interval;
-    double t = 0.0;
-    int attempts = 0;
-    while (t < interval) {
-      if (mean_density() < conversion_.min_density) {
-        burn_out();
-        break;
-      }
-      if (++attempts > 4 * settings_.max_substeps)
-        throw std::runtime_error("advance: adaptive stepping exceeded max_substeps (radius " + fmt(p.R) + " m)");
-      const bool last = (h >= interval - t);
-      const double hs = last ? interval - t : h;
-      const double Ts_save = p.Ts_guess;
-      save();
-      double qs[4] = {0, 0, 0, 0};
-      Tally tally = fresh_tally();
-      bool ok = true;
-      double err = 0.0;
-      try {
-        err = split_step(hs, true, qs, tally);
-        ok = std::isfinite(err);
-      } catch (const std::runtime_error& e) {
-        ok = false;
-        if (std::getenv("XDEM_DEBUG")) std::fprintf(stderr, "reject t=%g h=%g: %s\n", t, hs, e.what());
-      }
-      if (std::getenv("XDEM_DEBUG") && ok && err > 1.0) std::fprintf(stderr, "reject t=%g h=%g err=%g\n", t, hs, err);
-      if (ok && err <= 1.0) {
-        accept(hs, qs, tally);
-        t = last ? interval : t + hs;
-        if (steps > settings_.max_substeps)
-          throw std::runtime_error("advance: more than max_substeps internal steps (radius " + fmt(p.R) + " m)");
-        const double fac = err > 0.0 ? 0.9 * std::pow(1.0 / err, 1.0 / (p_order + 1)) : 5.0;
-        h = std::max(h * (last ? 1.0 : 0.0), hs * std::min(5.0, std::max(0.2, fac)));
-      } else {
-        restore();
-        p.Ts_guess = Ts_save;
-        const double fac = (ok && err > 0.0) ? 0.9 * std::pow(1.0 / err, 1.0 / (p_order + 1)) : 0.25;
-        h = hs * std::min(0.9, std::max(0.1, fac));
-        if (h < 1e-14 * std::max(interval, 1e-300))
-          throw std::runtime_error("advance: internal step underflow (radius " + fmt(p.R) + " m)");
-      }
-    }
-    if (hint) *hint = h;
-  }
+  auto step = [&](double h, bool estimate) {
+    std::fill(qs, qs + 4, 0.0);
+    tally = fresh_tally();
+    return split_step(h, estimate, qs, tally);
+  };
+  // split_step's error is already normalised by the tolerances: accepted when <= 1.
+  steps = integrate(p, interval, 1.0, hint, step, accept, save, restore, [&]() {
+    if (mean_density() < conversion_.min_density) burn_out();
+    return burnt_out;
+  });
   if (p.lumped)
     for (int i = 1; i < N; ++i) {
       T[i] = T[0];

@@ -429,7 +429,6 @@ void ThermalSolver::advance(std::size_t count, double interval, const ParticleSt
       if (!state.active || state.active[k]) advance_converting(k, interval, state, loads, out, conv, w);
     return;
   }
-  const int p_order = order();
   auto get = [](const double* a, std::size_t k) { return a ? a[k] : 0.0; };
   const std::size_t stride = state.T_stride ? state.T_stride : std::size_t(N);
   for (std::size_t k = 0; k < count; ++k) {
@@ -478,68 +477,24 @@ void ThermalSolver::advance(std::size_t count, double interval, const ParticleSt
     }
     p.Ts_guess = Ts0;
 
-    double q[4] = {0, 0, 0, 0};
-    int steps = 0;
+    double q[4] = {0, 0, 0, 0}, qs[4];
     const int nc = p.nc;
-    auto finite_positive = [&](const double* x) {
+    // Each step goes into the trial profile w.Ta (so a rejected step leaves T as it was).
+    auto step = [&](double h, bool estimate) {
+      std::fill(qs, qs + 4, 0.0);
+      const double err = take_step(p, T, w.Ta.data(), h, w, qs, estimate);
       for (int i = 0; i < nc; ++i)
-        if (!(x[i] > 0.0) || !std::isfinite(x[i])) return false;
-      return true;
+        if (!(w.Ta[i] > 0.0) || !std::isfinite(w.Ta[i]))
+          throw std::runtime_error("temperature became non-positive or non-finite");
+      return err;
     };
-    if (interval > 0.0 && settings_.time_step > 0.0) {
-      const long nsteps = std::max(1L, long(std::ceil(interval / settings_.time_step * (1.0 - 1e-12))));
-      if (nsteps > settings_.max_substeps)
-        throw std::runtime_error("advance: " + std::to_string(nsteps) + " fixed steps needed, more than max_substeps");
-      const double h = interval / double(nsteps);
-      for (long s = 0; s < nsteps; ++s) {
-        for (int i = 0; i < nc; ++i) w.Ta[i] = T[i];
-        take_step(p, w.Ta.data(), T, h, w, q, false);
-        if (!finite_positive(T))
-          throw std::runtime_error("temperature became non-positive or non-finite with the fixed time_step " +
-                                   fmt(h) + " s; use a smaller time_step or adaptive stepping");
-        ++steps;
-      }
-    } else if (interval > 0.0) {
-      // Adaptive steps controlled by the embedded local error estimate.
-      double h = (hint && *hint > 0.0) ? *hint : interval;
-      double t = 0.0;
-      const double tol = settings_.tolerance;
-      int attempts = 0;
-      while (t < interval) {
-        if (++attempts > 4 * settings_.max_substeps)
-          throw std::runtime_error("advance: adaptive stepping exceeded max_substeps (radius " + fmt(p.R) + " m)");
-        const bool last = (h >= interval - t);
-        const double hs = last ? interval - t : h;
-        const double Ts_save = p.Ts_guess;
-        double qs[4] = {0, 0, 0, 0};
-        bool ok = true;
-        double err = 0.0;
-        try {
-          err = take_step(p, T, w.Ta.data(), hs, w, qs, true);
-          ok = finite_positive(w.Ta.data()) && std::isfinite(err);
-        } catch (const std::runtime_error&) {
-          ok = false;
-        }
-        if (ok && err <= tol) {
-          for (int i = 0; i < nc; ++i) T[i] = w.Ta[i];
-          for (int m = 0; m < 4; ++m) q[m] += qs[m];
-          t = last ? interval : t + hs;
-          ++steps;
-          if (steps > settings_.max_substeps)
-            throw std::runtime_error("advance: more than max_substeps internal steps (radius " + fmt(p.R) + " m)");
-          const double fac = err > 0.0 ? 0.9 * std::pow(tol / err, 1.0 / (p_order + 1)) : 5.0;
-          // A step shortened only to hit the end of the interval says nothing about h.
-          h = std::max(h * (last ? 1.0 : 0.0), hs * std::min(5.0, std::max(0.2, fac)));
-        } else {
-          p.Ts_guess = Ts_save;
-          const double fac = (ok && err > 0.0) ? 0.9 * std::pow(tol / err, 1.0 / (p_order + 1)) : 0.25;
-          h = hs * std::min(0.9, std::max(0.1, fac));
-          if (h < 1e-14 * std::max(interval, 1e-300))
-            throw std::runtime_error("advance: internal step underflow (radius " + fmt(p.R) + " m)");
-        }
-      }
-      if (hint) *hint = h;
-    }
+    auto accept = [&](double) {
+      for (int i = 0; i < nc; ++i) T[i] = w.Ta[i];
+      for (int m = 0; m < 4; ++m) q[m] += qs[m];
+    };
+    auto nothing = [] {};
+    const int steps = integrate(p, interval, settings_.tolerance, hint, step, accept, nothing, nothing,
+                                [] { return false; });
     if (p.lumped)
       for (int i = 1; i < N; ++i) T[i] = T[0];
     const double Ts = p.lumped ? T[0]

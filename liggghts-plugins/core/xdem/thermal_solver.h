@@ -194,6 +194,10 @@ class ThermalSolver {
   struct Particle;
   double take_step(Particle& p, const double* T0, double* T1, double h, Work& w, double q[4],
                    bool estimate) const;
+  // The internal steps of one particle over interval, fixed or adaptive (thermal_solver_impl.h).
+  template <class Step, class Accept, class Save, class Restore, class Stop>
+  int integrate(Particle& p, double interval, double tol, double* hint, Step&& step, Accept&& accept,
+                Save&& save, Restore&& restore, Stop&& stop) const;
   void stage_solve(Particle& p, double c, const double* rhs_energy, double* T, Work& w,
                    double flux_out[4]) const;
   void explicit_fluxes(Particle& p, const double* T, Work& w, double* F, double flux_out[4]) const;

@@ -4,6 +4,11 @@
 #pragma once
 #include "thermal_solver.h"
 
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+#include <string>
 #include <vector>
 
 namespace xdem {
@@ -40,5 +45,82 @@ struct ThermalSolver::Work {
   double overpressure = 0.0;  // converting particles: largest Darcy overpressure of the advance (Pa)
   bool conductances_valid = false;  // constant properties: computed once per particle
 };
+
+// The step controller of inert and converting particles (one copy, so both keep the same
+// step-size rules).  Callables:
+//   step(h, estimate)  advance the state by h and return its local error estimate (read only
+//                      with estimate), accepted when <= tol; throw std::runtime_error on failure;
+//   accept(h)          book the step just taken;
+//   save(), restore()  keep / bring back the state around an adaptive attempt (p.Ts_guess
+//                      is kept here);
+//   stop()             asked before every step: true ends the interval early (burnt out).
+// Fixed steps: the interval in equal steps of at most settings_.time_step.  Adaptive: start
+// from *hint (else the whole interval), scale h by 0.9 (tol/err)^(1/(order()+1)) within
+// [0.2, 5] after an accepted and [0.1, 0.9] after a rejected step, 0.25 after a failed one;
+// leave the next step in *hint.  Returns the accepted steps.
+template <class Step, class Accept, class Save, class Restore, class Stop>
+int ThermalSolver::integrate(Particle& p, double interval, double tol, double* hint, Step&& step,
+                             Accept&& accept, Save&& save, Restore&& restore, Stop&& stop) const {
+  int steps = 0;
+  if (!(interval > 0.0)) return steps;
+  if (settings_.time_step > 0.0) {
+    const long nsteps = std::max(1L, long(std::ceil(interval / settings_.time_step * (1.0 - 1e-12))));
+    if (nsteps > settings_.max_substeps)
+      throw std::runtime_error("advance: " + std::to_string(nsteps) + " fixed steps needed, more than max_substeps");
+    const double h = interval / double(nsteps);
+    for (long s = 0; s < nsteps && !stop(); ++s) {
+      try {
+        step(h, false);
+      } catch (const std::runtime_error& e) {
+        std::ostringstream os;
+        os << e.what() << " with the fixed time_step " << h << " s; use a smaller time_step or adaptive stepping";
+        throw std::runtime_error(os.str());
+      }
+      accept(h);
+      ++steps;
+    }
+    return steps;
+  }
+  auto fail = [&](const char* what) {
+    std::ostringstream os;
+    os << "advance: " << what << " (radius " << p.R << " m)";
+    throw std::runtime_error(os.str());
+  };
+  const double expo = 1.0 / (order() + 1);
+  double h = (hint && *hint > 0.0) ? *hint : interval;
+  double t = 0.0;
+  int attempts = 0;
+  while (t < interval && !stop()) {
+    if (++attempts > 4 * settings_.max_substeps) fail("adaptive stepping exceeded max_substeps");
+    const bool last = (h >= interval - t);
+    const double hs = last ? interval - t : h;
+    const double Ts_save = p.Ts_guess;
+    save();
+    bool ok = true;
+    double err = 0.0;
+    try {
+      err = step(hs, true);
+      ok = std::isfinite(err);
+    } catch (const std::runtime_error&) {
+      ok = false;  // e.g. a non-positive temperature: retry smaller
+    }
+    if (ok && err <= tol) {
+      accept(hs);
+      t = last ? interval : t + hs;
+      if (++steps > settings_.max_substeps) fail("more than max_substeps internal steps");
+      const double fac = err > 0.0 ? 0.9 * std::pow(tol / err, expo) : 5.0;
+      // A step shortened only to hit the end of the interval says nothing about h.
+      h = std::max(h * (last ? 1.0 : 0.0), hs * std::min(5.0, std::max(0.2, fac)));
+    } else {
+      restore();
+      p.Ts_guess = Ts_save;
+      const double fac = (ok && err > 0.0) ? 0.9 * std::pow(tol / err, expo) : 0.25;
+      h = hs * std::min(0.9, std::max(0.1, fac));
+      if (h < 1e-14 * std::max(interval, 1e-300)) fail("internal step underflow");
+    }
+  }
+  if (hint) *hint = h;
+  return steps;
+}
 
 }  // namespace xdem
