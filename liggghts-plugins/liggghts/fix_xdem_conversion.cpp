@@ -59,13 +59,32 @@ FixXdemConversion::FixXdemConversion(LAMMPS* lmp, int narg, char** arg)
     if (iarg + n >= narg)
       error->fix_error(FLERR, this, (std::string("keyword '") + kw + "' needs " + std::to_string(n) + " value(s)").c_str());
   };
+  // Plain numeric conversion settings (validated by the core); resolved: needs 'pore_gas resolved'.
+  struct NumericKey {
+    const char* name;
+    double* value;
+    bool resolved;
+  };
+  const NumericKey numeric[] = {
+      {"species_tolerance", &conv.species_tolerance, false}, {"pore_pressure", &conv.pressure, false},
+      {"pore_permeability", &conv.permeability, false},      {"pore_viscosity", &conv.gas_viscosity, false},
+      {"pore_forchheimer", &conv.forchheimer, false},        {"min_radius", &conv.min_radius, false},
+      {"pore_diffusivity", &conv.diffusivity, true},         {"pore_tortuosity", &conv.tortuosity, true},
+      {"pore_skip", &conv.pore_skip, true},                  {"ambient_molar_mass", &conv.ambient_molar_mass, true}};
   while (iarg < narg) {
     const char* kw = arg[iarg];
     auto one = [&]() -> const char* {
       need(1, kw);
       return arg[iarg + 1];
     };
-    if (!strcmp(kw, "initial_temperature")) {
+    const NumericKey* nk = nullptr;
+    for (const auto& k : numeric)
+      if (!strcmp(kw, k.name)) nk = &k;
+    if (nk) {
+      *nk->value = parse_number(kw, one());
+      if (nk->resolved) resolved_only.push_back(kw);
+      iarg += 2;
+    } else if (!strcmp(kw, "initial_temperature")) {
       T0_ = parse_number(kw, one());
       if (!(T0_ > 0.0)) error->fix_error(FLERR, this, "initial_temperature must be > 0 (K)");
       iarg += 2;
@@ -179,37 +198,12 @@ FixXdemConversion::FixXdemConversion(LAMMPS* lmp, int narg, char** arg)
       moisture = parse_number(kw, one());
       if (!(moisture >= 0.0 && moisture < 1.0)) error->fix_error(FLERR, this, "moisture must be in [0, 1) (wet-basis mass fraction)");
       iarg += 2;
-    } else if (!strcmp(kw, "species_tolerance")) {
-      conv.species_tolerance = parse_number(kw, one());
-      iarg += 2;
-    } else if (!strcmp(kw, "pore_pressure")) {
-      conv.pressure = parse_number(kw, one());
-      iarg += 2;
     } else if (!strcmp(kw, "pore_gas")) {
       try {
         conv.pore_gas = xdem::parse_pore_gas(one());
       } catch (const std::invalid_argument& e) {
         error->fix_error(FLERR, this, e.what());
       }
-      iarg += 2;
-    } else if (!strcmp(kw, "pore_diffusivity")) {
-      conv.diffusivity = parse_number(kw, one());
-      resolved_only.push_back(kw);
-      iarg += 2;
-    } else if (!strcmp(kw, "pore_tortuosity")) {
-      conv.tortuosity = parse_number(kw, one());
-      resolved_only.push_back(kw);
-      iarg += 2;
-    } else if (!strcmp(kw, "pore_forchheimer")) {
-      conv.forchheimer = parse_number(kw, one());
-      iarg += 2;
-    } else if (!strcmp(kw, "pore_skip")) {
-      conv.pore_skip = parse_number(kw, one());
-      resolved_only.push_back(kw);
-      iarg += 2;
-    } else if (!strcmp(kw, "ambient_molar_mass")) {
-      conv.ambient_molar_mass = parse_number(kw, one());
-      resolved_only.push_back(kw);
       iarg += 2;
     } else if (!strcmp(kw, "ambient_mass_fraction")) {
       need(2, kw);
@@ -232,15 +226,6 @@ FixXdemConversion::FixXdemConversion(LAMMPS* lmp, int narg, char** arg)
         resolved_only.push_back(kw);
       } else if (!strcmp(kw, "update_radius")) update_radius_ = yes;
       else update_mass_ = yes;
-      iarg += 2;
-    } else if (!strcmp(kw, "pore_permeability")) {
-      conv.permeability = parse_number(kw, one());
-      iarg += 2;
-    } else if (!strcmp(kw, "pore_viscosity")) {
-      conv.gas_viscosity = parse_number(kw, one());
-      iarg += 2;
-    } else if (!strcmp(kw, "min_radius")) {
-      conv.min_radius = parse_number(kw, one());
       iarg += 2;
     } else if (!strcmp(kw, "h5_file")) {
       h5_file_ = one();
