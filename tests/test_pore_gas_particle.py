@@ -120,6 +120,26 @@ class PoreGasParticle(unittest.TestCase):
         self.assertTrue(np.all(orders > 1.3), orders)
         self.assertLess(errs[0], 2e-5)
 
+    def test_stiff_cracking_and_huge_steps_stay_bounded(self):
+        # k_G2 x 1e4 (tar cracks within ms) with 50 s fixed steps, low permeability, ambient
+        # vapour diffusing in: no NaN, nothing negative, balances exact.
+        r = run("resolved", moisture=0.2, solver={"time_step": 50.0}, end_time=3000.0, permeability=1e-16,
+                forchheimer=1e6, ambient_mass_fractions={"vapour": 0.3},
+                statements=["reaction k_G2 tar -> gas A 2.3e8 Ea 80e3 dh -50e3"])
+        d = r.data
+        for k in d:
+            self.assertTrue(np.all(np.isfinite(d[k])), k)
+        for k in ("held_gas", "held_tar", "held_vapour", "pore_gas_mass", "released_tar", "released_gas"):
+            self.assertTrue(np.all(d[k] >= 0.0), k)
+        off = run("off", moisture=0.2, solver={"time_step": 50.0}, end_time=3000.0)
+        self.assertLess(d["released_tar"][-1], 0.2 * off.data["released_tar"][-1])  # most tar cracked
+        e, m = balances(d)
+        self.assertLess(e, 1e-11)
+        self.assertLess(m, 1e-12)
+        xt.report("stiff cracking, 50 s steps, K 1e-16: overpressure %.2e Pa, tar escaping %.3f of the primary tar, "
+                  "balances %.1e %.1e" % (r.summary["pore_overpressure_max"],
+                                          d["released_tar"][-1] / off.data["released_tar"][-1], e, m))
+
     def test_bad_input(self):
         c = beech_case("gronli", end_time=10.0, output_interval=10.0, conversion={"tortuosity": 2.0})
         r = xt.run_particle(c, check=False)
