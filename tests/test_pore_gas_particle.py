@@ -140,6 +140,23 @@ class PoreGasParticle(unittest.TestCase):
                   "balances %.1e %.1e" % (r.summary["pore_overpressure_max"],
                                           d["released_tar"][-1] / off.data["released_tar"][-1], e, m))
 
+    def test_hdf5_pore_gas_profiles(self):
+        import h5py
+        tmp = tempfile.mkdtemp(prefix="xdem-pore-h5-")
+        h5 = os.path.join(tmp, "p.h5")
+        case = beech_case("gronli", end_time=600.0, output_interval=100.0,
+                          conversion={"pore_gas": "resolved", "ambient_mass_fractions": {"vapour": 0.1}})
+        xt.run_particle(case, extra_args=("--h5", h5))
+        with h5py.File(h5, "r") as f:
+            g = f["pore_gas"]
+            self.assertEqual(sorted(g), ["carrier", "gas", "tar", "vapour"])
+            total = sum(g[k][()] for k in g)
+            self.assertEqual(total.shape, (7, 10))
+            self.assertLess(np.abs(total - 1).max(), 1e-12)
+            self.assertLess(abs(g["vapour"][0, 0] - 0.1), 1e-12)   # ambient air + vapour at the start
+            self.assertGreater(g["tar"][()].max(), 0.1)           # tar-laden pores during pyrolysis
+            self.assertGreater(g["tar"][3, 0], g["tar"][3, -1])   # more tar inside than at the surface
+
     def test_bad_input(self):
         c = beech_case("gronli", end_time=10.0, output_interval=10.0, conversion={"tortuosity": 2.0})
         r = xt.run_particle(c, check=False)

@@ -364,7 +364,8 @@ void usage() {
 void write_h5(const std::string& file, const std::vector<double>& times, const std::vector<double>& profiles,
               const std::vector<double>& r, const std::vector<double>& Ts,
               const std::vector<std::string>& species_names = {}, const std::vector<double>& species = {},
-              const std::vector<double>& outer_radius = {}) {
+              const std::vector<double>& outer_radius = {}, const std::vector<std::string>& pore_names = {},
+              const std::vector<double>& pore = {}) {
   hid_t f = H5Fcreate(file.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
   if (f < 0) throw std::runtime_error("cannot create HDF5 file '" + file + "'");
   auto put = [&](const char* name, const std::vector<double>& v, int rank, const hsize_t* dims) {
@@ -383,18 +384,21 @@ void write_h5(const std::string& file, const std::vector<double>& times, const s
   // Converting particles: the particle radius at each time (it shrinks with surface
   // reactions; the cell centres at time t are radius/R0 * 'radius').
   if (!outer_radius.empty()) put("outer_radius", outer_radius, 1, &nt);
-  if (!species_names.empty()) {
-    // species/<name>: nt x N partial densities (kg/m3); stored cell-major per time.
-    hid_t g = H5Gcreate2(f, "species", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+  // group/<name>: nt x N per component, from values stored cell-major per time.
+  auto group = [&](const std::string& gname, const std::vector<std::string>& names, const std::vector<double>& v) {
+    if (names.empty()) return;
+    hid_t g = H5Gcreate2(f, gname.c_str(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
     H5Gclose(g);
-    const std::size_t ns = species_names.size();
+    const std::size_t ns = names.size();
     std::vector<double> one(nt * nr);
     for (std::size_t s = 0; s < ns; ++s) {
       for (std::size_t t = 0; t < nt; ++t)
-        for (std::size_t i = 0; i < nr; ++i) one[t * nr + i] = species[(t * nr + i) * ns + s];
-      put(("species/" + species_names[s]).c_str(), one, 2, d2);
+        for (std::size_t i = 0; i < nr; ++i) one[t * nr + i] = v[(t * nr + i) * ns + s];
+      put((gname + "/" + names[s]).c_str(), one, 2, d2);
     }
-  }
+  };
+  group("species", species_names, species);  // partial densities, kg/m3
+  group("pore_gas", pore_names, pore);       // resolved pore gas: mass fractions
   H5Fclose(f);
 }
 #endif
@@ -521,7 +525,7 @@ int main(int argc, char** argv) {
     double last_t = 0.0, last_released = 0.0;
     double Qc = 0, Qr = 0, Qs = 0, Qv = 0;
     long steps = 0;
-    std::vector<double> h5_t, h5_T, h5_Ts, h5_Y, h5_R;
+    std::vector<double> h5_t, h5_T, h5_Ts, h5_Y, h5_R, h5_P;
     auto row = [&](double t) {
       if (!c.conv.on) {
         std::fprintf(f, "%.10g,%.15g,%.15g,%.15g,%.15g,%.15g,%.15g,%.15g,%.15g,%.15g,%ld,%d,%.6g\n", t, Ts,
@@ -549,6 +553,12 @@ int main(int argc, char** argv) {
         h5_t.push_back(t);
         h5_T.insert(h5_T.end(), T.begin(), T.end());
         h5_Y.insert(h5_Y.end(), Y.begin(), Y.end());
+        const int npc = solver.pore_components();
+        for (int i = 0; i < N * (npc ? 1 : 0); ++i) {  // pore gas mass fractions per cell
+          double tot = 0.0;
+          for (int q = 0; q < npc; ++q) tot += pore[i * npc + q];
+          for (int q = 0; q < npc; ++q) h5_P.push_back(tot > 0.0 ? pore[i * npc + q] / tot : 0.0);
+        }
         h5_Ts.push_back(Ts);
         h5_R.push_back(R);
       }
@@ -583,7 +593,12 @@ int main(int argc, char** argv) {
       for (int i = 0; i < N; ++i) r[i] = (i + 0.5) * R / N;
       std::vector<std::string> names;
       for (int s = 0; s < ns; ++s) names.push_back(solver.mechanism().species()[solver.mechanism().condensed()[s]].name);
-      write_h5(h5_file + ".part", h5_t, h5_T, r, h5_Ts, names, h5_Y, c.conv.on ? h5_R : std::vector<double>());
+      std::vector<std::string> pore_names;
+      for (int g = 0; g < ng && solver.pore_components(); ++g)
+        pore_names.push_back(solver.mechanism().species()[solver.mechanism().gases()[g]].name);
+      if (solver.pore_components()) pore_names.push_back("carrier");
+      write_h5(h5_file + ".part", h5_t, h5_T, r, h5_Ts, names, h5_Y, c.conv.on ? h5_R : std::vector<double>(),
+               pore_names, h5_P);
       if (std::rename((h5_file + ".part").c_str(), h5_file.c_str()) != 0)
         throw std::runtime_error("cannot rename HDF5 output to '" + h5_file + "'");
     }
