@@ -28,6 +28,10 @@ std::string fmt(double v) {
   return os.str();
 }
 inline double ipow(double R, int n) { return n == 0 ? 1.0 : (n == 1 ? R : R * R); }
+// rho^order: first order (all presets) without pow(), which is a measurable share of a step.
+inline double order_power(double y, double order) {
+  return order == 1.0 ? y : (order == 0.0 ? 1.0 : std::pow(y, order));
+}
 
 // Solve the small dense system A x = b in place (A n x n, row major).  Used only for
 // M-matrices that are column diagonally dominant (I + h D - h P): Gaussian elimination
@@ -275,7 +279,7 @@ void ThermalSolver::react(Particle& p, double* T, double* Y, double h, Work& w, 
         for (int s = 0; s < ns; ++s) ysum += y[s];
         for (int j = 0; j < nr; ++j) {
           const int cr = mechanism_.condensed_index(rx[j].reactant);
-          ra[j] = (cr >= 0 && y[cr] > 0.0 && rx[j].volume_reaction()) ? rx[j].rate_constant(T0) * std::pow(y[cr], rx[j].order) : 0.0;
+          ra[j] = (cr >= 0 && y[cr] > 0.0 && rx[j].volume_reaction()) ? rx[j].rate_constant(T0) * order_power(y[cr], rx[j].order) : 0.0;
           rc[j] = ra[j] > 0.0 ? ra[j] / y[cr] : 0.0;
         }
         const double e0 = cell_energy_density(y, T0);
@@ -297,7 +301,7 @@ void ThermalSolver::react(Particle& p, double* T, double* Y, double h, Work& w, 
         for (int j = 0; j < nr; ++j) {
           const int cr = mechanism_.condensed_index(rx[j].reactant);
           rb[j] = (cr >= 0 && ya[cr] > 0.0 && ra[j] > 0.0)
-                      ? 0.5 * (ra[j] + rx[j].rate_constant(T1) * std::pow(ya[cr], rx[j].order)) / ya[cr]
+                      ? 0.5 * (ra[j] + rx[j].rate_constant(T1) * order_power(ya[cr], rx[j].order)) / ya[cr]
                       : 0.0;
         }
         patankar(hh, y, rb, yb);
@@ -350,7 +354,7 @@ void ThermalSolver::react(Particle& p, double* T, double* Y, double h, Work& w, 
         auto solve_at = [&](double Tq, double& de) {
           for (int j = 0; j < nr; ++j) {
             const int cr = mechanism_.condensed_index(rx[j].reactant);
-            rc[j] = (cr >= 0 && y0[cr] > 0.0 && rx[j].volume_reaction()) ? rx[j].rate_constant(Tq) * std::pow(y0[cr], rx[j].order - 1.0) : 0.0;
+            rc[j] = (cr >= 0 && y0[cr] > 0.0 && rx[j].volume_reaction()) ? rx[j].rate_constant(Tq) * order_power(y0[cr], rx[j].order - 1.0) : 0.0;
           }
           patankar(hh, y0.data(), rc, ya);
           de = 0.0;
