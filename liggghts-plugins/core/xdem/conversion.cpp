@@ -203,17 +203,7 @@ double ThermalSolver::surface_temperature(const double* T, const double* y, doub
   const double dr = R / N;
   const double KN = unit_face_area_[N] * ipow(R, int(geometry_)) *
                     mixture_conductivity(y + (N - 1) * ncondensed(), T[N - 1]) / (0.5 * dr);
-  const double eps = material_.emissivity;
-  double Ts = T[N - 1];
-  for (int it = 0; it < 100; ++it) {
-    const double Ts3 = Ts * Ts * Ts;
-    const double f = KN * (Ts - T[N - 1]) - A * (alpha * (gas_T - Ts) + eps * (G - kStefanBoltzmann * Ts3 * Ts)) - surface_power;
-    const double df = KN + A * (alpha + 4.0 * eps * kStefanBoltzmann * Ts3);
-    const double dT = f / df;
-    Ts -= dT;
-    if (std::fabs(dT) < 1e-9) break;
-  }
-  return Ts;
+  return surface_balance(KN, A, T[N - 1], gas_T, alpha, G, surface_power);
 }
 
 // ---- reactions and drying in every cell over h ------------------------------------------

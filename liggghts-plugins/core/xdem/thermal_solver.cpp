@@ -175,12 +175,17 @@ double ThermalSolver::surface_temperature(const double* T, double R, double rho,
   const double dr = R / N;
   const double KN = unit_face_area_[N] * ipow(R, int(geometry_)) *
                     material_.effective_conductivity(T[N - 1]) / (0.5 * dr);
-  const double eps = material_.emissivity;
+  return surface_balance(KN, A, T[N - 1], gas_T, alpha, G, surface_power);
+}
+
+double ThermalSolver::surface_balance(double KN, double A, double T_out, double gas_T, double alpha, double G,
+                                      double surface_power) const {
   // Balance K_N (Ts - T_{N-1}) = A [alpha (Tg - Ts) + eps (G - sigma Ts^4)] + P; Newton on Ts.
-  double Ts = T[N - 1];
+  const double eps = material_.emissivity;
+  double Ts = T_out;
   for (int it = 0; it < 100; ++it) {
     const double Ts3 = Ts * Ts * Ts;
-    const double f = KN * (Ts - T[N - 1]) - A * (alpha * (gas_T - Ts) + eps * (G - kStefanBoltzmann * Ts3 * Ts)) - surface_power;
+    const double f = KN * (Ts - T_out) - A * (alpha * (gas_T - Ts) + eps * (G - kStefanBoltzmann * Ts3 * Ts)) - surface_power;
     const double df = KN + A * (alpha + 4.0 * eps * kStefanBoltzmann * Ts3);
     const double dT = f / df;
     Ts -= dT;
