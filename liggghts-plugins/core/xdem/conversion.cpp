@@ -1161,14 +1161,7 @@ void ThermalSolver::advance_converting(std::size_t k, double interval, const Par
       for (int s = 0; s < npc; ++s) P[i * npc + s] = P[s];
     }
   const double Ts = (p.lumped || burnt_out) ? T[0] : surface_temperature(T, Y, p.R, p.Tg, p.alpha, p.G, p.Psurf);
-  if (out.q_convection) out.q_convection[k] = q[0];
-  if (out.q_radiation) out.q_radiation[k] = q[1];
-  if (out.q_surface) out.q_surface[k] = q[2];
-  if (out.q_volume) out.q_volume[k] = q[3];
-  if (out.T_surface) out.T_surface[k] = Ts;
-  if (out.biot) out.biot[k] = Bi;
-  if (out.lumped) out.lumped[k] = p.lumped ? 1 : 0;
-  if (out.substeps) out.substeps[k] = steps;
+  out.store(k, q, Ts, Bi, p.lumped, steps);
   if (conv.gas_released)
     for (int g = 0; g < ng; ++g) conv.gas_released[k * ng + g] = gas_total[g];
   if (conv.enthalpy_released) conv.enthalpy_released[k] = h_out;

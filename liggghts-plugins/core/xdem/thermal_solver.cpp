@@ -508,14 +508,7 @@ void ThermalSolver::advance(std::size_t count, double interval, const ParticleSt
     const double Ts = p.lumped ? T[0]
                                : (interval > 0.0 ? p.Ts_guess
                                                  : surface_temperature(T, p.R, p.rho, p.Tg, p.alpha, p.G, p.Psurf));
-    if (out.q_convection) out.q_convection[k] = q[0];
-    if (out.q_radiation) out.q_radiation[k] = q[1];
-    if (out.q_surface) out.q_surface[k] = q[2];
-    if (out.q_volume) out.q_volume[k] = q[3];
-    if (out.T_surface) out.T_surface[k] = Ts;
-    if (out.biot) out.biot[k] = Bi;
-    if (out.lumped) out.lumped[k] = p.lumped ? 1 : 0;
-    if (out.substeps) out.substeps[k] = steps;
+    out.store(k, q, Ts, Bi, p.lumped, steps);
   }
 }
 

@@ -115,6 +115,17 @@ struct ThermalExchange {
   double* biot = nullptr;          // Biot number used for the lumped decision
   int* lumped = nullptr;           // 1 if the particle was treated as lumped
   int* substeps = nullptr;         // internal steps taken (accepted)
+  // Write particle k's results into the requested outputs (q: convection, radiation, surface, volume).
+  void store(std::size_t k, const double q[4], double Ts, double Bi, bool lumped_, int steps) const {
+    if (q_convection) q_convection[k] = q[0];
+    if (q_radiation) q_radiation[k] = q[1];
+    if (q_surface) q_surface[k] = q[2];
+    if (q_volume) q_volume[k] = q[3];
+    if (T_surface) T_surface[k] = Ts;
+    if (biot) biot[k] = Bi;
+    if (lumped) lumped[k] = lumped_ ? 1 : 0;
+    if (substeps) substeps[k] = steps;
+  }
 };
 
 struct ParticleState {
