@@ -3,7 +3,6 @@
 compiled library exists (skip when not built, fail under CI like xdem_testutil)."""
 import os
 import sys
-import unittest
 
 import xdem_testutil as U
 
@@ -20,10 +19,7 @@ def require_library():
     if os.path.isfile(lib):
         P._LIB = None
         return P.library()
-    msg = "libxdem_porosity.so not built (looked for %s; set XDEM_BUILD or run scripts/bootstrap)" % lib
-    if U.binaries_required():
-        raise AssertionError(msg)
-    raise unittest.SkipTest(msg)
+    U.skip_or_fail("libxdem_porosity.so not built (looked for %s; set XDEM_BUILD or run scripts/bootstrap)" % lib)
 
 
 def packing(x, y, z, r, box=None):

@@ -24,11 +24,7 @@ CASE = os.path.join(xc.ROOT, "cases", "fluidised-bed")
 class FluidisedBedCase(unittest.TestCase):
     @classmethod
     def setUpClass(cls):
-        if not xc.have_binaries():
-            msg = "xdemFoam / liggghts-xdem not built in %s" % xc.build_dir()
-            if tu.binaries_required():
-                raise AssertionError(msg)
-            raise unittest.SkipTest(msg)
+        tu.require_binaries(*xc.BINARIES)
         cls.work = os.path.join(tempfile.mkdtemp(prefix="xdem-case-"), "fluidised-bed")
         os.makedirs(cls.work)
         for f in ("Allrun", "Allclean", "setup.py", "plot.py"):

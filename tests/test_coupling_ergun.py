@@ -23,14 +23,6 @@ import xdem_testutil as tu  # noqa: E402
 RHO, MU = 1.2, 1.8e-5
 
 
-def skip_without_binaries(tc):
-    if not xc.have_binaries():
-        msg = "xdemFoam / liggghts-xdem not built in %s" % xc.build_dir()
-        if tu.binaries_required():
-            raise AssertionError(msg)
-        raise unittest.SkipTest(msg)
-
-
 def run_fixed_bed(work, P, U, drag="gidaspow", nz=80, H=0.16, transport=None, rho=RHO, name=""):
     c = xc.COLUMN
     W, d = c["width"], c["d"]
@@ -63,7 +55,7 @@ def run_fixed_bed(work, P, U, drag="gidaspow", nz=80, H=0.16, transport=None, rh
 class FixedBedErgun(unittest.TestCase):
     @classmethod
     def setUpClass(cls):
-        skip_without_binaries(cls)
+        tu.require_binaries(*xc.BINARIES)
         cls.P = xc.column_bed()
         cls.work = tempfile.mkdtemp(prefix="xdem-ergun-")
         d = xc.COLUMN["d"]
@@ -99,7 +91,7 @@ class FixedBedIdealGas(unittest.TestCase):
     p0 M / (R T)) gives the same bed as the constant density it equals."""
 
     def test_ideal_gas_density_model(self):
-        skip_without_binaries(self)
+        tu.require_binaries(*xc.BINARIES)
         P = xc.column_bed()
         work = tempfile.mkdtemp(prefix="xdem-ergun-ig-")
         rho = 101325.0 * 0.028964 / (8314.462618 / 1000.0 * 293.15)
@@ -119,7 +111,7 @@ class FixedBedOtherLaws(unittest.TestCase):
 
     @classmethod
     def setUpClass(cls):
-        skip_without_binaries(cls)
+        tu.require_binaries(*xc.BINARIES)
         cls.P = xc.column_bed()
         cls.work = tempfile.mkdtemp(prefix="xdem-ergun-laws-")
         d = xc.COLUMN["d"]

@@ -96,11 +96,7 @@ def log(case, side):
 class Faults(unittest.TestCase):
     @classmethod
     def setUpClass(cls):
-        if not xc.have_binaries():
-            msg = "xdemFoam / liggghts-xdem not built in %s" % xc.build_dir()
-            if tu.binaries_required():
-                raise AssertionError(msg)
-            raise unittest.SkipTest(msg)
+        tu.require_binaries(*xc.BINARIES)
         cls.work = tempfile.mkdtemp(prefix="xdem-faults-")
 
     def kill_and_watch(self, name, victim, sig, cfd_ranks=1, dem_ranks=1, expect=""):
@@ -160,8 +156,7 @@ class Faults(unittest.TestCase):
 class HandshakeAndInput(unittest.TestCase):
     @classmethod
     def setUpClass(cls):
-        if not xc.have_binaries():
-            raise unittest.SkipTest("binaries not built")
+        tu.require_binaries(*xc.BINARIES)
         cls.work = tempfile.mkdtemp(prefix="xdem-badinput-")
 
     def run_case(self, case):

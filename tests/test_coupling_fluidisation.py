@@ -31,11 +31,7 @@ LONG = os.environ.get("XDEM_LONG_TESTS", "") not in ("", "0")
 class Fluidisation(unittest.TestCase):
     @classmethod
     def setUpClass(cls):
-        if not xc.have_binaries():
-            msg = "xdemFoam / liggghts-xdem not built in %s" % xc.build_dir()
-            if tu.binaries_required():
-                raise AssertionError(msg)
-            raise unittest.SkipTest(msg)
+        tu.require_binaries(*xc.BINARIES)
         c = xc.COLUMN
         W, d, rho_p = c["width"], c["d"], c["rho_p"]
         P = xc.column_bed()

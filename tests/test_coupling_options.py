@@ -50,11 +50,7 @@ def run(work, name):
 class RunTimeOptions(unittest.TestCase):
     @classmethod
     def setUpClass(cls):
-        if not xc.have_binaries():
-            msg = "xdemFoam / liggghts-xdem not built in %s" % xc.build_dir()
-            if tu.binaries_required():
-                raise AssertionError(msg)
-            raise unittest.SkipTest(msg)
+        tu.require_binaries(*xc.BINARIES)
         work = tempfile.mkdtemp(prefix="xdem-options-")
         with concurrent.futures.ThreadPoolExecutor(max_workers=2) as ex:
             cls.r = dict(zip(VARIANTS, ex.map(lambda n: run(work, n), VARIANTS)))

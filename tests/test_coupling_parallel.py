@@ -62,11 +62,7 @@ def run(work, cfd_ranks, dem_ranks):
 class ParallelRanks(unittest.TestCase):
     @classmethod
     def setUpClass(cls):
-        if not xc.have_binaries():
-            msg = "xdemFoam / liggghts-xdem not built in %s" % xc.build_dir()
-            if tu.binaries_required():
-                raise AssertionError(msg)
-            raise unittest.SkipTest(msg)
+        tu.require_binaries(*xc.BINARIES)
         cls.work = tempfile.mkdtemp(prefix="xdem-parallel-")
         with concurrent.futures.ThreadPoolExecutor(max_workers=2) as ex:
             a, b = ex.map(lambda mn: run(cls.work, *mn), ((1, 1), (2, 2)))

@@ -53,11 +53,7 @@ class TerminalVelocity(unittest.TestCase):
 
     @classmethod
     def setUpClass(cls):
-        if not xc.have_binaries():
-            msg = "xdemFoam / liggghts-xdem not built in %s" % xc.build_dir()
-            if tu.binaries_required():
-                raise AssertionError(msg)
-            raise unittest.SkipTest(msg)
+        tu.require_binaries(*xc.BINARIES)
         cls.work = tempfile.mkdtemp(prefix="xdem-terminal-")
         with concurrent.futures.ThreadPoolExecutor(max_workers=2) as ex:
             cls.results = list(ex.map(lambda c: settle_one(cls.work, *c), cls.CASES))

@@ -34,12 +34,8 @@ def have_yade():
 
 
 def require(ok, what):
-    if ok:
-        return
-    msg = "%s not installed (scripts/bootstrap installs it)" % what
-    if U.binaries_required():
-        raise AssertionError(msg)
-    raise unittest.SkipTest(msg)
+    if not ok:
+        U.skip_or_fail("%s not installed (scripts/bootstrap installs it)" % what)
 
 
 def run_liggghts(prefix, dump, cwd):

@@ -40,15 +40,25 @@ def binaries_required():
             or os.environ.get("XDEM_REQUIRE_BINARIES", "") not in ("", "0"))
 
 
+def skip_or_fail(msg):
+    """Skip the test for a missing binary or tool, or fail it where binaries are required."""
+    if binaries_required():
+        raise AssertionError(msg)
+    raise unittest.SkipTest(msg)
+
+
 def require_binary(testcase, name="xdem-particle"):
     """In setUpClass/setUp: skip (or fail under CI) when the binary is absent."""
     path = binary(name)
     if os.path.isfile(path) and os.access(path, os.X_OK):
         return path
-    msg = "%s not built (looked for %s; set XDEM_BUILD or build with cmake)" % (name, path)
-    if binaries_required():
-        raise AssertionError(msg)
-    raise unittest.SkipTest(msg)
+    skip_or_fail("%s not built (looked for %s; set XDEM_BUILD or build with cmake)" % (name, path))
+
+
+def require_binaries(*names):
+    """In setUpClass/setUp: skip (or fail under CI) unless all these binaries are built."""
+    if not all(os.access(binary(n), os.X_OK) for n in names):
+        skip_or_fail("%s not built in %s" % (" / ".join(names), build_dir()))
 
 
 def workers():

@@ -10,8 +10,16 @@ import argparse
 import math
 import os
 import shutil
+import sys
 
 CASE = os.path.dirname(os.path.abspath(__file__))
+ROOT = os.environ.get("XDEM_ROOT") or os.path.dirname(os.path.dirname(CASE))   # as in Allrun
+sys.path.insert(0, os.path.join(ROOT, "openfoam-coupling"))
+try:
+    import foamcase   # the OpenFOAM dictionary writer shared with the tests
+except ImportError:
+    sys.exit("setup.py: %s not found; set XDEM_ROOT to the XDEM source tree"
+             % os.path.join(ROOT, "openfoam-coupling", "foamcase.py"))
 
 # --- geometry (m) -------------------------------------------------------------------
 R_INLET = 0.05        # cone radius at the gas inlet (z = 0)
@@ -34,6 +42,11 @@ CHAR_VELOCITY = 5.0   # m/s, Hooke stiffness from E at this impact speed (LIGGGH
 DT_DEM = 1e-4         # s (contact time ~2.4 ms)
 EVERY = 2             # DEM steps per fluid step -> 0.2 ms fluid step (inlet Courant number < 1)
 DRAG = "di_felice"    # dilute-to-dense, Re up to ~1e4 here
+# comments in couplingProperties (text after each entry)
+COUPLING_NOTES = {"bindAddress": '   // "0.0.0.0" to accept DEM ranks on other hosts',
+                  "port": "             // 0: any free port, written to addressFile",
+                  "timeout": "         // s",
+                  "smoothing": "     // cells are only 1-3 particle diameters wide"}
 
 
 def args():
@@ -45,13 +58,6 @@ def args():
     ap.add_argument("--dem-ranks", type=int, default=2)
     ap.add_argument("--write-every", type=float, default=0.05, help="s between field/particle outputs")
     return ap.parse_args()
-
-
-def foam(path, cls, obj, body):
-    os.makedirs(os.path.dirname(path), exist_ok=True)
-    with open(path, "w") as f:
-        f.write("FoamFile\n{\n    version 2.0;\n    format ascii;\n    class %s;\n    object %s;\n}\n%s\n"
-                % (cls, obj, body))
 
 
 def block_mesh(nc, nr, nz_cone, nz_free):
@@ -134,108 +140,34 @@ def main():
         if os.path.isdir(d):
             shutil.rmtree(d)
     # ------------------------------------------------------------- CFD case
-    foam(os.path.join(cfd, "system", "blockMeshDict"), "dictionary", "blockMeshDict",
-         block_mesh(nc, nr, nz_cone, nz_free))
-    foam(os.path.join(cfd, "0", "U"), "volVectorField", "U", """
-dimensions [0 1 -1 0 0 0 0];
-internalField uniform (0 0 0);
-boundaryField
-{
-    inlet  { type fixedValue; value uniform (0 0 %.17g); }
-    outlet { type pressureInletOutletVelocity; value uniform (0 0 0); }
-    wall   { type noSlip; }
-}""" % U_INLET)
-    foam(os.path.join(cfd, "0", "p"), "volScalarField", "p", """
-dimensions [1 -1 -2 0 0 0 0];
-internalField uniform 0;
-boundaryField
-{
-    inlet  { type fixedFluxPressure; value uniform 0; }
-    outlet { type fixedValue; value uniform 0; }
-    wall   { type fixedFluxPressure; value uniform 0; }
-}""")
-    foam(os.path.join(cfd, "0", "voidage"), "volScalarField", "voidage", """
-dimensions [0 0 0 0 0 0 0];
-internalField uniform 1;
-boundaryField
-{
-    inlet  { type fixedValue; value uniform 1; }
-    outlet { type zeroGradient; }
-    wall   { type zeroGradient; }
-}""")
-    foam(os.path.join(cfd, "constant", "g"), "uniformDimensionedVectorField", "g",
-         "dimensions [0 1 -2 0 0 0 0];\nvalue (0 0 -9.81);")
-    foam(os.path.join(cfd, "constant", "transportProperties"), "dictionary", "transportProperties",
-         "densityModel constant;\nrho %.17g;   // kg/m^3, air at 20 C\nmu %.17g;   // Pa s\n" % (RHO_GAS, MU_GAS))
-    foam(os.path.join(cfd, "constant", "couplingProperties"), "dictionary", "couplingProperties", """
-bindAddress   "127.0.0.1";   // "0.0.0.0" to accept DEM ranks on other hosts
-port          0;             // 0: any free port, written to addressFile
-addressFile   "xdem-coupling.addr";
-timeout       %.17g;         // s
-voidageModel  divided;
-dividedCoeffs { shells 3; pointsPerShell 10; }
-smoothing     diffusion;     // cells are only 1-3 particle diameters wide
-diffusionCoeffs { length %.17g; }
-minVoidage    0.35;
-interpolation cellPoint;
-""" % (timeout, 2.0 * RADIUS))
+    foamcase.write(cfd, "blockMeshDict", block_mesh(nc, nr, nz_cone, nz_free))
+    foamcase.write(cfd, "U", foamcase.field("U", "(0 0 0)", [
+        ("inlet", "type fixedValue; value uniform (0 0 %.17g);" % U_INLET),
+        ("outlet", "type pressureInletOutletVelocity; value uniform (0 0 0);"),
+        ("wall", "type noSlip;")], align=True))
+    foamcase.write(cfd, "p", foamcase.field("p", "0", [
+        ("inlet", "type fixedFluxPressure; value uniform 0;"),
+        ("outlet", "type fixedValue; value uniform 0;"),
+        ("wall", "type fixedFluxPressure; value uniform 0;")], align=True))
+    foamcase.write(cfd, "voidage", foamcase.field("voidage", "1", [
+        ("inlet", "type fixedValue; value uniform 1;"),
+        ("outlet", "type zeroGradient;"),
+        ("wall", "type zeroGradient;")], align=True))
+    foamcase.write(cfd, "g", foamcase.gravity("(0 0 -9.81)"))
+    foamcase.write(cfd, "transportProperties", foamcase.transport_properties(
+        RHO_GAS, MU_GAS, notes={"rho": "   // kg/m^3, air at 20 C", "mu": "   // Pa s"}))
+    foamcase.write(cfd, "couplingProperties", foamcase.coupling_properties(
+        timeout, voidage_model="divided", shells=3, points_per_shell=10, smoothing_length=2.0 * RADIUS,
+        min_voidage="0.35", interpolation="cellPoint", width=13, notes=COUPLING_NOTES))
     write_every = max(1, int(round(a.write_every / dt_f)))
-    foam(os.path.join(cfd, "system", "controlDict"), "dictionary", "controlDict", """
-application xdemFoam;
-startFrom startTime;
-startTime 0;
-stopAt endTime;
-endTime %.17g;
-deltaT %.17g;
-writeControl timeStep;
-writeInterval %d;
-purgeWrite 0;
-writeFormat ascii;
-writePrecision 8;
-timeFormat general;
-timePrecision 6;
-runTimeModifiable false;
-adjustTimeStep no;
-functions
-{
-    inletPressure
-    {
-        type surfaceFieldValue; libs (fieldFunctionObjects);
-        writeControl timeStep; writeInterval 1; writeFields false; log false;
-        regionType patch; name inlet; operation areaAverage; fields (p);
-    }
-    outletPressure
-    {
-        type surfaceFieldValue; libs (fieldFunctionObjects);
-        writeControl timeStep; writeInterval 1; writeFields false; log false;
-        regionType patch; name outlet; operation areaAverage; fields (p);
-    }
-}
-""" % (end_time, dt_f, write_every))
-    foam(os.path.join(cfd, "system", "fvSchemes"), "dictionary", "fvSchemes", """
-ddtSchemes { default Euler; }
-gradSchemes { default Gauss linear; }
-divSchemes { default Gauss linear; div(phi,U) Gauss limitedLinearV 1; }
-laplacianSchemes { default Gauss linear corrected; }
-interpolationSchemes { default linear; }
-snGradSchemes { default corrected; }
-""")
-    foam(os.path.join(cfd, "system", "fvSolution"), "dictionary", "fvSolution", """
-solvers
-{
-    p { solver PCG; preconditioner DIC; tolerance 1e-8; relTol 0.01; }
-    pFinal { solver PCG; preconditioner DIC; tolerance 1e-8; relTol 0; }
-    "(U|UFinal)" { solver smoothSolver; smoother symGaussSeidel; tolerance 1e-9; relTol 0; }
-    voidageSmoothing { solver PCG; preconditioner DIC; tolerance 1e-10; relTol 0; }
-}
-PIMPLE { nOuterCorrectors 2; nCorrectors 2; nNonOrthogonalCorrectors 1; momentumPredictor yes; }
-relaxationFactors { equations { ".*" 1; } }
-""")
-    foam(os.path.join(cfd, "system", "decomposeParDict"), "dictionary", "decomposeParDict", """
-numberOfSubdomains %d;
-method simple;
-simpleCoeffs { n (1 1 %d); delta 0.001; }
-""" % (a.cfd_ranks, a.cfd_ranks))
+    foamcase.write(cfd, "controlDict", foamcase.control_dict(
+        end_time, dt_f, write_every, write_precision=8, time_precision=6,
+        functions=foamcase.functions([foamcase.patch_average("inletPressure", "inlet", compact=True),
+                                      foamcase.patch_average("outletPressure", "outlet", compact=True)])))
+    foamcase.write(cfd, "fvSchemes", foamcase.FV_SCHEMES)
+    foamcase.write(cfd, "fvSolution", foamcase.fv_solution(
+        "1e-8", "1e-9", "1e-10", n_outer=2, n_correctors=2, n_non_orthogonal=1, relaxation=1, compact=True))
+    foamcase.write(cfd, "decomposeParDict", foamcase.decompose_par_dict((1, 1, a.cfd_ranks)))
     # ------------------------------------------------------------- DEM input
     os.makedirs(dem)
     cone_stl(os.path.join(dem, "wall.stl"))

@@ -7,11 +7,15 @@ import os
 import re
 import shutil
 import subprocess
+import sys
 import tempfile
 
 import numpy as np
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+sys.path.insert(0, os.path.join(ROOT, "openfoam-coupling"))
+import foamcase  # noqa: E402  (the OpenFOAM dictionary writer, shared with cases/*/setup.py)
+
 RUN_COUPLED = os.path.join(ROOT, "scripts", "run-coupled")
 AIR = {"rho": 1.2, "mu": 1.8e-5}
 
@@ -20,9 +24,12 @@ def build_dir():
     return os.path.abspath(os.environ.get("XDEM_BUILD") or os.path.join(ROOT, "build"))
 
 
+BINARIES = ("xdemFoam", "liggghts-xdem")   # what a coupled run needs in build/bin
+
+
 def have_binaries():
     b = os.path.join(build_dir(), "bin")
-    return all(os.access(os.path.join(b, n), os.X_OK) for n in ("xdemFoam", "liggghts-xdem"))
+    return all(os.access(os.path.join(b, n), os.X_OK) for n in BINARIES)
 
 
 def mpi_env():
@@ -34,15 +41,8 @@ def mpi_env():
 
 # ------------------------------------------------------------------ OpenFOAM case
 
-def _foam(path, cls, obj, body):
-    os.makedirs(os.path.dirname(path), exist_ok=True)
-    with open(path, "w") as f:
-        f.write("FoamFile\n{\n    version 2.0;\n    format ascii;\n    class %s;\n    object %s;\n}\n\n%s\n"
-                % (cls, obj, body))
-
-
-def _vec(v):
-    return "(%.17g %.17g %.17g)" % tuple(v)
+def _write(cfd, obj, body):
+    foamcase.write(cfd, obj, "\n" + body)   # a blank line after the header
 
 
 def write_cfd_case(cfd, size, cells, U_in, dt, end_time, write_interval=None, rho=1.2, mu=1.8e-5,
@@ -60,7 +60,7 @@ def write_cfd_case(cfd, size, cells, U_in, dt, end_time, write_interval=None, rh
     X, Y, Z = x0 + size[0], y0 + size[1], z0 + size[2]
     nx, ny, nz = cells
     side_type = "symmetry" if sides == "symmetry" else "wall"
-    _foam(os.path.join(cfd, "system", "blockMeshDict"), "dictionary", "blockMeshDict", """
+    _write(cfd, "blockMeshDict", """
 convertToMeters 1;
 vertices
 (
@@ -97,137 +97,29 @@ mergePatchPairs ();
         U_side = p_side = e_side = "type symmetry;"
     else:
         U_side, p_side, e_side = "type noSlip;", "type fixedFluxPressure; value uniform 0;", "type zeroGradient;"
-    _foam(os.path.join(cfd, "0", "U"), "volVectorField", "U", """
-dimensions [0 1 -1 0 0 0 0];
-internalField uniform (0 0 %.17g);
-boundaryField
-{
-    bottom { %s }
-    top { %s }
-    sides { %s }
-}
-""" % (U_in, U_bottom, U_top, U_side))
-    _foam(os.path.join(cfd, "0", "p"), "volScalarField", "p", """
-dimensions [1 -1 -2 0 0 0 0];
-internalField uniform 0;
-boundaryField
-{
-    bottom { type fixedFluxPressure; value uniform 0; }
-    top { %s }
-    sides { %s }
-}
-""" % (p_top, p_side))
-    _foam(os.path.join(cfd, "0", "voidage"), "volScalarField", "voidage", """
-dimensions [0 0 0 0 0 0 0];
-internalField uniform 1;
-boundaryField
-{
-    bottom { %s }
-    top { type zeroGradient; }
-    sides { %s }
-}
-""" % (eps_bottom, e_side))
-    _foam(os.path.join(cfd, "constant", "g"), "uniformDimensionedVectorField", "g",
-          "dimensions [0 1 -2 0 0 0 0];\nvalue %s;\n" % _vec(gravity))
-    _foam(os.path.join(cfd, "constant", "transportProperties"), "dictionary", "transportProperties",
-          transport or "densityModel constant;\nrho %.17g;\nmu %.17g;\n" % (rho, mu))
-    smooth = ("smoothing diffusion;\ndiffusionCoeffs { length %.17g; }\n" % smoothing_length
-              if smoothing_length > 0 else "smoothing none;\n")
-    _foam(os.path.join(cfd, "constant", "couplingProperties"), "dictionary", "couplingProperties", """
-bindAddress "127.0.0.1";
-port 0;
-addressFile "xdem-coupling.addr";
-timeout %.17g;
-voidageModel %s;
-dividedCoeffs { shells %d; pointsPerShell %d; }
-%sminVoidage %.17g;
-interpolation %s;
-""" % (timeout, voidage_model, shells, points_per_shell, smooth, min_voidage, interpolation))
+    _write(cfd, "U", foamcase.field("U", "(0 0 %.17g)" % U_in,
+                                    [("bottom", U_bottom), ("top", U_top), ("sides", U_side)]) + "\n")
+    _write(cfd, "p", foamcase.field("p", "0", [("bottom", "type fixedFluxPressure; value uniform 0;"),
+                                               ("top", p_top), ("sides", p_side)]) + "\n")
+    _write(cfd, "voidage", foamcase.field("voidage", "1", [("bottom", eps_bottom), ("top", "type zeroGradient;"),
+                                                           ("sides", e_side)]) + "\n")
+    _write(cfd, "g", foamcase.gravity(gravity) + "\n")
+    _write(cfd, "transportProperties", transport or foamcase.transport_properties(rho, mu))
+    _write(cfd, "couplingProperties", foamcase.coupling_properties(
+        timeout, voidage_model=voidage_model, shells=shells, points_per_shell=points_per_shell,
+        smoothing_length=smoothing_length, min_voidage=min_voidage, interpolation=interpolation))
     functions = ""
     if probes is not None:
-        functions = """
-functions
-{
-    bottomPressure
-    {
-        type surfaceFieldValue;
-        libs (fieldFunctionObjects);
-        writeControl timeStep;
-        writeInterval 1;
-        writeFields false;
-        log false;
-        regionType patch;
-        name bottom;
-        operation areaAverage;
-        fields (p);
-    }
-    probes
-    {
-        type probes;
-        libs (sampling);
-        writeControl timeStep;
-        writeInterval 1;
-        fields (p voidage U);
-        probeLocations
-        (
-%s
-        );
-    }
-}
-""" % "\n".join("            " + _vec(p) for p in probes)
+        functions = "\n" + foamcase.functions([foamcase.patch_average("bottomPressure", "bottom"),
+                                                foamcase.probes(probes)])
     nsteps = int(round(end_time / dt))
     wi = write_interval if write_interval else nsteps
-    _foam(os.path.join(cfd, "system", "controlDict"), "dictionary", "controlDict", """
-application xdemFoam;
-startFrom startTime;
-startTime 0;
-stopAt endTime;
-endTime %.17g;
-deltaT %.17g;
-writeControl timeStep;
-writeInterval %d;
-purgeWrite 0;
-writeFormat ascii;
-writePrecision 12;
-writeCompression off;
-timeFormat general;
-timePrecision 10;
-runTimeModifiable false;
-adjustTimeStep no;
-%s
-""" % (end_time, dt, wi, functions))
-    _foam(os.path.join(cfd, "system", "fvSchemes"), "dictionary", "fvSchemes", """
-ddtSchemes { default Euler; }
-gradSchemes { default Gauss linear; }
-divSchemes { default Gauss linear; div(phi,U) Gauss limitedLinearV 1; }
-laplacianSchemes { default Gauss linear corrected; }
-interpolationSchemes { default linear; }
-snGradSchemes { default corrected; }
-""")
-    _foam(os.path.join(cfd, "system", "fvSolution"), "dictionary", "fvSolution", """
-solvers
-{
-    p { solver PCG; preconditioner DIC; tolerance %(pt)g; relTol 0.01; }
-    pFinal { solver PCG; preconditioner DIC; tolerance %(pt)g; relTol 0; }
-    "(U|UFinal)" { solver smoothSolver; smoother symGaussSeidel; tolerance 1e-12; relTol 0; }
-    voidageSmoothing { solver PCG; preconditioner DIC; tolerance 1e-12; relTol 0; }
-}
-PIMPLE
-{
-    nOuterCorrectors %(no)d;
-    nCorrectors %(nc)d;
-    nNonOrthogonalCorrectors 0;
-    momentumPredictor yes;
-    pRefCell 0;
-    pRefValue 0;
-}
-""" % dict(pt=p_tolerance, nc=n_correctors, no=n_outer))
-    dec = decomposition or (1, 1, 1)
-    _foam(os.path.join(cfd, "system", "decomposeParDict"), "dictionary", "decomposeParDict", """
-numberOfSubdomains %d;
-method simple;
-simpleCoeffs { n (%d %d %d); delta 0.001; }
-""" % (dec[0] * dec[1] * dec[2], dec[0], dec[1], dec[2]))
+    _write(cfd, "controlDict", foamcase.control_dict(end_time, dt, wi, write_precision=12, time_precision=10,
+                                                     write_compression="off", functions=functions) + "\n")
+    _write(cfd, "fvSchemes", foamcase.FV_SCHEMES)
+    _write(cfd, "fvSolution", foamcase.fv_solution("%g" % p_tolerance, "1e-12", "1e-12", n_outer=n_outer,
+                                                   n_correctors=n_correctors, p_reference=True))
+    _write(cfd, "decomposeParDict", foamcase.decompose_par_dict(decomposition or (1, 1, 1)))
 
 
 # ------------------------------------------------------------------ LIGGGHTS inputs

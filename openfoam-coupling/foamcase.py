@@ -1,0 +1,177 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
+"""Writes the dictionaries of an xdemFoam case (OpenFOAM v1912, ascii) from Python.
+
+The one writer of the cases made by Python: cases/fluidised-bed/setup.py and the
+coupled tests and benchmark (tests/openfoam/xdem_cases.py).  Each dictionary function
+returns the body (the text after the FoamFile header); write() puts the header in
+front and writes the file where OpenFOAM looks for it.  The keywords of
+couplingProperties and transportProperties are documented in doc/xdemFoam.md; the
+mesh (blockMeshDict) stays with each caller, it is the geometry.
+
+Values: a float is written with 17 significant digits (it reads back exactly), an int
+as an integer, a string as it stands (a rounded literal such as "1e-8", a quoted name).
+Layout options (compact, width, notes) only change white space and comments."""
+import os
+
+HEADER = "FoamFile\n{\n    version 2.0;\n    format ascii;\n    class %s;\n    object %s;\n}\n"
+
+# folder and class of each dictionary (class "dictionary" when not listed)
+LOCATION = {"U": "0", "p": "0", "voidage": "0", "g": "constant", "transportProperties": "constant",
+            "couplingProperties": "constant", "blockMeshDict": "system", "controlDict": "system",
+            "fvSchemes": "system", "fvSolution": "system", "decomposeParDict": "system"}
+CLASS = {"U": "volVectorField", "p": "volScalarField", "voidage": "volScalarField",
+         "g": "uniformDimensionedVectorField"}
+DIMENSIONS = {"U": "[0 1 -1 0 0 0 0]", "p": "[1 -1 -2 0 0 0 0]", "voidage": "[0 0 0 0 0 0 0]"}
+
+
+def value(v):
+    if isinstance(v, str):
+        return v
+    if isinstance(v, int):
+        return "%d" % v
+    return "%.17g" % v
+
+
+def vector(v):
+    """'(x y z)' from three numbers (17 digits each), or a string as it stands."""
+    return v if isinstance(v, str) else "(%s)" % " ".join("%.17g" % x for x in v)
+
+
+def write(case, obj, body):
+    """Write the dictionary `obj` (e.g. "U", "controlDict") of the OpenFOAM case folder
+    `case` into its place (0/, constant/ or system/), header first."""
+    path = os.path.join(case, LOCATION[obj], obj)
+    os.makedirs(os.path.dirname(path), exist_ok=True)
+    with open(path, "w") as f:
+        f.write(HEADER % (CLASS.get(obj, "dictionary"), obj) + body + "\n")
+
+
+def _entries(rows, width=0, notes=None):
+    """One line per (keyword, value); a value in braces is a sub-dictionary (no ';').
+    width pads the keywords; notes: {keyword: text after the entry} (comments)."""
+    notes = notes or {}
+    out = []
+    for key, v in rows:
+        v = value(v)
+        out.append("%s %s%s%s\n" % (key.ljust(width), v, "" if v.startswith("{") else ";", notes.get(key, "")))
+    return "".join(out)
+
+
+def _block(name, lines, indent="    "):
+    """name { ... } on lines of their own; lines: lists of entries written on one line."""
+    return "%s%s\n%s{\n%s%s}\n" % (indent, name, indent,
+                                   "".join(indent + "    " + " ".join(line) + "\n" for line in lines), indent)
+
+
+# ------------------------------------------------------------------ 0/
+
+def field(name, internal, boundary, align=False):
+    """Body of the initial field 0/<name> (U, p or voidage): the uniform internal value
+    (text after 'uniform') and boundary = [(patch, its entries)], for example
+    ("inlet", "type fixedValue; value uniform 1;").  align: patch names to one width."""
+    w = max(len(patch) for patch, _ in boundary) if align else 0
+    return "\ndimensions %s;\ninternalField uniform %s;\nboundaryField\n{\n%s}" % (
+        DIMENSIONS[name], internal, "".join("    %s { %s }\n" % (patch.ljust(w), bc) for patch, bc in boundary))
+
+
+# ------------------------------------------------------------------ constant/
+
+def gravity(g):
+    """constant/g: the gravity vector (m/s^2)."""
+    return "dimensions [0 1 -2 0 0 0 0];\nvalue %s;" % vector(g)
+
+
+def transport_properties(rho, mu, notes=None):
+    """Constant gas density rho (kg/m^3) and dynamic viscosity mu (Pa s)."""
+    return "densityModel constant;\n" + _entries((("rho", rho), ("mu", mu)), notes=notes)
+
+
+def coupling_properties(timeout, voidage_model="divided", shells=3, points_per_shell=10, smoothing_length=0.0,
+                        min_voidage=0.3, interpolation="cellPoint", bind_address="127.0.0.1", port=0,
+                        address_file="xdem-coupling.addr", width=0, notes=None):
+    """couplingProperties of xdemFoam: the DEM side's address (port 0: any free port,
+    published in address_file), coupling timeout (s), voidage model, diffusion smoothing
+    over smoothing_length (m) when > 0 (else none), minVoidage, interpolation."""
+    rows = [("bindAddress", '"%s"' % bind_address), ("port", port), ("addressFile", '"%s"' % address_file),
+            ("timeout", timeout), ("voidageModel", voidage_model),
+            ("dividedCoeffs", "{ shells %d; pointsPerShell %d; }" % (shells, points_per_shell))]
+    if smoothing_length > 0:
+        rows += [("smoothing", "diffusion"), ("diffusionCoeffs", "{ length %s; }" % value(smoothing_length))]
+    else:
+        rows.append(("smoothing", "none"))
+    rows += [("minVoidage", min_voidage), ("interpolation", interpolation)]
+    return "\n" + _entries(rows, width, notes)
+
+
+# ------------------------------------------------------------------ system/
+
+def control_dict(end_time, dt, write_interval, write_precision=8, time_precision=6, write_compression=None,
+                 functions=""):
+    """controlDict of xdemFoam: fixed time step dt (s) to end_time, fields written every
+    write_interval steps; functions: text after the entries (see functions())."""
+    return ("\napplication xdemFoam;\nstartFrom startTime;\nstartTime 0;\nstopAt endTime;\nendTime %.17g;\n"
+            "deltaT %.17g;\nwriteControl timeStep;\nwriteInterval %d;\npurgeWrite 0;\nwriteFormat ascii;\n"
+            "writePrecision %d;\n%stimeFormat general;\ntimePrecision %d;\nrunTimeModifiable false;\n"
+            "adjustTimeStep no;\n%s"
+            % (end_time, dt, write_interval, write_precision,
+               "writeCompression %s;\n" % write_compression if write_compression else "", time_precision,
+               functions))
+
+
+def functions(objects):
+    """The functions sub-dictionary of controlDict from function objects' texts."""
+    return "functions\n{\n%s}\n" % "".join(objects)
+
+
+def patch_average(name, patch, fields="p", compact=False):
+    """Function object: area average of `fields` on `patch`, every time step."""
+    entries = ["type surfaceFieldValue;", "libs (fieldFunctionObjects);", "writeControl timeStep;",
+               "writeInterval 1;", "writeFields false;", "log false;", "regionType patch;", "name %s;" % patch,
+               "operation areaAverage;", "fields (%s);" % fields]
+    lines = [entries[:2], entries[2:6], entries[6:]] if compact else [[e] for e in entries]
+    return _block(name, lines)
+
+
+def probes(locations, fields="p voidage U", name="probes"):
+    """Function object: `fields` at the points `locations`, every time step."""
+    points = "probeLocations\n        (\n%s\n        );" % "\n".join("            " + vector(p) for p in locations)
+    return _block(name, [["type probes;"], ["libs (sampling);"], ["writeControl timeStep;"], ["writeInterval 1;"],
+                         ["fields (%s);" % fields], [points]])
+
+
+FV_SCHEMES = """
+ddtSchemes { default Euler; }
+gradSchemes { default Gauss linear; }
+divSchemes { default Gauss linear; div(phi,U) Gauss limitedLinearV 1; }
+laplacianSchemes { default Gauss linear corrected; }
+interpolationSchemes { default linear; }
+snGradSchemes { default corrected; }
+"""
+
+
+def fv_solution(p_tolerance, u_tolerance, smoothing_tolerance, n_outer=1, n_correctors=2, n_non_orthogonal=0,
+                p_reference=False, relaxation=None, compact=False):
+    """fvSolution of xdemFoam: PCG/DIC for p and the voidage smoothing, Gauss-Seidel for U
+    (absolute tolerances), PIMPLE with n_outer outer and n_correctors pressure correctors;
+    p_reference: pRefCell/pRefValue 0 (closed domains); relaxation: one factor for all
+    equations (none when None)."""
+    text = ("\nsolvers\n{\n"
+            "    p { solver PCG; preconditioner DIC; tolerance %(p)s; relTol 0.01; }\n"
+            "    pFinal { solver PCG; preconditioner DIC; tolerance %(p)s; relTol 0; }\n"
+            "    \"(U|UFinal)\" { solver smoothSolver; smoother symGaussSeidel; tolerance %(U)s; relTol 0; }\n"
+            "    voidageSmoothing { solver PCG; preconditioner DIC; tolerance %(s)s; relTol 0; }\n}\n"
+            % dict(p=value(p_tolerance), U=value(u_tolerance), s=value(smoothing_tolerance)))
+    pimple = ["nOuterCorrectors %d;" % n_outer, "nCorrectors %d;" % n_correctors,
+              "nNonOrthogonalCorrectors %d;" % n_non_orthogonal, "momentumPredictor yes;"]
+    if p_reference:
+        pimple += ["pRefCell 0;", "pRefValue 0;"]
+    text += "PIMPLE { %s }\n" % " ".join(pimple) if compact else _block("PIMPLE", [[e] for e in pimple], indent="")
+    if relaxation is not None:
+        text += "relaxationFactors { equations { \".*\" %s; } }\n" % value(relaxation)
+    return text
+
+
+def decompose_par_dict(n):
+    """Simple decomposition into n = (nx, ny, nz) subdomains."""
+    return "\nnumberOfSubdomains %d;\nmethod simple;\nsimpleCoeffs { n (%d %d %d); delta 0.001; }\n" % (
+        n[0] * n[1] * n[2], n[0], n[1], n[2])
