@@ -8,7 +8,9 @@ Also the cost per particle update with all physics on (quasi-steady or resolved 
 versus switching parts off and the automatic skipping of the pore-gas solve.
 
 Usage: scripts/bench_reaction_work_precision.py [--out DIR]   (XDEM_BUILD selects the build)
-Writes DIR/reaction_work_precision.{csv,png} and prints the tables."""
+Writes DIR/reaction_work_precision.{csv,png}, DIR/pore_gas_work_precision.{csv,png} (the
+tar leaving the particle with the resolved and the quasi-steady pore gas against a fine
+resolved reference) and prints the tables."""
 import argparse
 import json
 import os
@@ -188,6 +190,65 @@ def main():
             best = per if best is None else min(best, per)
         print("  %-46s %8.2f us per step (%d steps, pore-gas steps %s)" % (label, best * 1e6, s["steps"],
                                                                           s.get("pore_gas_steps", "-")))
+    pore_gas_work_precision(a.out, tmp)
+
+
+def pore_gas_work_precision(out_dir, tmp):
+    """Tar leaving a Groenli beech particle (K = 1e-14 m2, k_G2 in the pores) against CPU time:
+    the resolved pore gas for N cells and adaptive tolerances, and the quasi-steady model,
+    both against a fine resolved reference (N = 80, 0.05 s steps)."""
+    def tar(conv, cells, solver):
+        c = case(solver)
+        c["cells"] = cells
+        c["end_time"] = 1500.0
+        c["output_interval"] = 50.0
+        c["conversion"] = dict({"mechanism": "gronli", "permeability": 1e-14}, **conv)
+        best, d = None, None
+        for _ in range(3):
+            path = os.path.join(tmp, "pw.json")
+            json.dump(c, open(path, "w"))
+            out, summ = os.path.join(tmp, "pw.csv"), os.path.join(tmp, "pws.json")
+            subprocess.run([EXE, "--case", path, "--output", out, "--summary", summ, "--quiet"], check=True)
+            d = np.genfromtxt(out, delimiter=",", names=True)
+            cpu = json.load(open(summ))["cpu_time_s"]
+            best = cpu if best is None else min(best, cpu)
+        held = d["held_tar"][-1] if "held_tar" in d.dtype.names else 0.0
+        return d["released_tar"][-1] + held, best
+    ref, _ = tar({"pore_gas": "resolved"}, 80, {"time_step": 0.05})
+    off, _ = tar({"pore_gas": "off"}, 80, {"time_step": 0.05})
+    rows = []
+    for model in ("resolved", "quasi_steady"):
+        for cells in (5, 10, 20, 40):
+            for tol in (0.1, 0.01, 0.001):
+                v, cpu = tar({"pore_gas": model}, cells, {"tolerance": tol})
+                rows.append((model, cells, tol, cpu, abs(v - ref) / (off - ref)))
+    print("\npore gas: error of the tar leaving, relative to the tar cracked (%.2f %% of the primary tar), "
+          "vs a resolved reference (N = 80, 0.05 s)" % (100 * (off - ref) / off))
+    print("%-13s %5s %8s %11s %12s" % ("model", "N", "tol K", "CPU s", "rel. error"))
+    for r in rows:
+        print("%-13s %5d %8g %11.3e %12.3e" % r)
+    with open(os.path.join(out_dir, "pore_gas_work_precision.csv"), "w") as f:
+        f.write("model,cells,tolerance,cpu_s,err_rel_cracked\n")
+        for r in rows:
+            f.write("%s,%d,%g,%.6e,%.6e\n" % r)
+    try:
+        import matplotlib
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+        fig, ax = plt.subplots(figsize=(6.5, 4.5))
+        for model, mk in (("resolved", "o-"), ("quasi_steady", "s--")):
+            for cells in (5, 10, 20, 40):
+                rr = [r for r in rows if r[0] == model and r[1] == cells]
+                ax.loglog([r[3] for r in rr], [max(r[4], 1e-8) for r in rr], mk, label="%s N = %d" % (model, cells))
+        ax.set_xlabel("CPU time per particle (s), 1500 s of pyrolysis")
+        ax.set_ylabel("error of the tar leaving / tar cracked")
+        ax.grid(True, which="both", alpha=0.3)
+        ax.legend(fontsize=7, ncol=2)
+        ax.set_title("Pore gas models vs a fine resolved reference (Groenli, K = 1e-14)")
+        fig.tight_layout()
+        fig.savefig(os.path.join(out_dir, "pore_gas_work_precision.png"), dpi=110)
+    except ImportError:
+        pass
 
 
 if __name__ == "__main__":
