@@ -1,8 +1,9 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 // Converting particles: composition-dependent heat capacity and conductivity (eq. 9-11),
-// condensed-phase reactions and drying per cell (eq. 5-6, 9), gas release through the
-// pores with secondary gas-phase reactions (eq. 1-3, quasi-steady), Stefan correction
-// (eq. 14).  Time integration: Strang splitting around the conduction step of
+// condensed-phase reactions and drying per cell (eq. 5-6, 9), the pore gas (eq. 1-4, 13,
+// 15: quasi-steady plug flow, or resolved with pore_transport.h) with gas-phase and
+// gas-solid reactions (inner surface, eq. 8), shrinking by surface reactions, Stefan
+// correction (eq. 14).  Time integration: Strang splitting around the conduction step of
 // thermal_solver.cpp; the reaction step is MPRK22 (modified Patankar RK, second order,
 // unconditionally positive and mass conservative), the energy is updated from exactly
 // the mass converted, so energy and mass balances close to round-off.
@@ -13,8 +14,6 @@
 #include "transfer_correlations.h"
 
 #include <algorithm>
-#include <cstdio>
-#include <cstdlib>
 #include <cmath>
 #include <sstream>
 #include <stdexcept>

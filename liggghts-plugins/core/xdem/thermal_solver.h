@@ -14,7 +14,7 @@
 // Converting particles (a Mechanism with species): every cell also carries the partial
 // densities of the condensed species (eq. 5-6); heat capacity and conductivity follow
 // the composition (eq. 9-10), reactions and drying act per cell, gas leaves through the
-// pores (quasi-steady, eq. 1-3 simplified, see doc/mechanism.md).  The step is Strang
+// pores (quasi-steady plug flow or the resolved pore gas of eq. 1-4, 13, 15; doc/mechanism.md).  The step is Strang
 // split R(h/2) C(h) R(h/2) (Lie R(h) C(h) with euler): C is the conduction step above,
 // R a modified Patankar Runge-Kutta step (MPRK22, Kopecz & Meister 2018) per cell:
 // unconditionally positive, mass conservative, second order; energy exact.
