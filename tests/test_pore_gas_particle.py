@@ -157,6 +157,25 @@ class PoreGasParticle(unittest.TestCase):
             self.assertGreater(g["tar"][()].max(), 0.1)           # tar-laden pores during pyrolysis
             self.assertGreater(g["tar"][3, 0], g["tar"][3, -1])   # more tar inside than at the surface
 
+    def test_auto_lumping_with_small_pore_damkohler(self):
+        # A 0.1 mm beech particle: thermally thin (Bi < 0.1) and tar cracking slow against pore
+        # diffusion (Da = k R^2/D_eff << 0.1): lumped automatically, the same yields as resolved.
+        res = {}
+        for lump in ("auto", "never"):
+            case = beech_case("gronli", moisture=0.1, end_time=30.0, output_interval=1.0,
+                              conversion={"pore_gas": "resolved"}, solver={"lumped": lump})
+            case["radius"] = 5e-5
+            res[lump] = xt.run_particle(case)
+        a, n = res["auto"].data, res["never"].data
+        self.assertEqual(a["lumped"][-1], 1)
+        self.assertEqual(n["lumped"][-1], 0)
+        # the thermal lumping itself (Bi = 0.07) changes the yields by ~1e-4; the pore gas adds nothing visible
+        for k in ("released_tar", "released_gas", "released_vapour", "mass"):
+            self.assertLess(abs(a[k][-1] / n[k][-1] - 1), 1e-3, k)
+        xt.report("auto-lumped resolved pore gas (R = 0.05 mm): tar released %.2e relative to the resolved "
+                  "profile, %.1fx less CPU" % (abs(a["released_tar"][-1] / n["released_tar"][-1] - 1),
+                                               res["never"].summary["cpu_time_s"] / res["auto"].summary["cpu_time_s"]))
+
     def test_bad_input(self):
         c = beech_case("gronli", end_time=10.0, output_interval=10.0, conversion={"tortuosity": 2.0})
         r = xt.run_particle(c, check=False)
@@ -244,6 +263,7 @@ class GasSolidReaction(unittest.TestCase):
             errs = []
             for N in (10, 20, 40):
                 d = xt.run_particle(self.case(A, N, R, 0.2, 0.1, 0.002)).data
+                self.assertEqual(d["lumped"][-1], 0)  # Bi < 0.1 but Thiele modulus > 1: not lumped
                 rate = -(d["mass"][-1] - d["mass"][-2]) / 0.1
                 errs.append(rate / exact - 1)
             xt.report("gas-solid, Thiele modulus %.1f (eta %.3f): rate / exact - 1 = %s (N = 10, 20, 40)" % (
@@ -251,6 +271,32 @@ class GasSolidReaction(unittest.TestCase):
             self.assertLess(abs(errs[2]), 5e-3)
             self.assertLess(abs(errs[1]), abs(errs[0]))
             self.assertLess(abs(errs[2]), abs(errs[1]))
+
+    def test_pore_damkohler_prevents_lumping(self):
+        # A conducting char (10 W/(m K)): thermally thin (Bi = 0.05) but diffusion-limited
+        # (Thiele modulus 4.7): 'auto' keeps the cells and gets the effectiveness factor; a
+        # forced lumped particle would be far off.
+        R, A = 1e-3, 1e-6
+        D = 2e-5 * (self.T / 293.15) ** 1.75
+        kv = self.NU * A * 1e5 * self.CHAR
+        phi = R * np.sqrt(kv / (D * self.EPS))
+        eta = 3 * (phi / np.tanh(phi) - 1) / phi ** 2
+        exact = self.c_inf() / (1 / (D / R * 4 * np.pi * R ** 2) + 1 / (eta * kv * 4 / 3 * np.pi * R ** 3)) / self.NU
+        rates, lumped = {}, {}
+        for mode in ("auto", "always"):
+            c = self.case(A, 20, R, 0.2, 0.1, 0.002)
+            c["solver"]["lumped"] = mode
+            with open(c["conversion"]["mechanism"], "w") as f:
+                f.write((GASIF % (self.NU, A)).replace("conductivity 0.1", "conductivity 10"))
+            d = xt.run_particle(c).data
+            rates[mode] = -(d["mass"][-1] - d["mass"][-2]) / 0.1 / exact - 1
+            lumped[mode] = d["lumped"][-1]
+            self.assertLess(d["biot"][-1], 0.1)
+        self.assertEqual(lumped["auto"], 0)
+        self.assertLess(abs(rates["auto"]), 5e-3)
+        self.assertGreater(abs(rates["always"]), 0.1)
+        xt.report("Bi < 0.1, Thiele 4.7: auto (not lumped) rate error %.1e, forced lumped %.1e" % (
+            rates["auto"], rates["always"]))
 
     def test_needs_resolved_pore_gas_and_surface_area(self):
         c = self.case(1e-6, 10, 1e-3, 1.0, 1.0, 0.1, pore_gas="quasi_steady")

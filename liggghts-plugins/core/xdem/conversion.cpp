@@ -575,6 +575,31 @@ double ThermalSolver::pore_gas_mass(const double* P, double R, int gas) const {
   return scale * m;
 }
 
+double ThermalSolver::pore_damkohler(const double* T, const double* Y, double R, double T_hot) const {
+  // Da = k_v R^2 / D_eff per cell, k_v the consumption rate per unit pore-gas concentration
+  // and particle volume: k eps for a gas-phase reaction, nu A e^{-Ea/RT} s rho_s for a
+  // gas-solid one; rates at max(T_cell, T_hot) (the particle heats towards it).  Da << 1:
+  // the pore gas is uniform to O(Da) (effectiveness factor 1 - Da/15 for a sphere).
+  const auto& rx = mechanism_.reactions();
+  const int ns = ncondensed();
+  double da = 0.0;
+  for (int c = 0; c < settings_.cells; ++c) {
+    const double eps = std::max(porosity(Y + c * ns), kMinPorosity);
+    const double Tc = std::max(T[c], T_hot);
+    const double Deff = pore_diffusivity(Tc) * eps / conversion_.tortuosity;
+    for (const auto& r : rx) {
+      double kv = 0.0;
+      if (r.heterogeneous())
+        kv = r.gas_ratio * r.rate_constant(Tc) * mechanism_.species()[r.reactant].surface_area *
+             Y[c * ns + mechanism_.condensed_index(r.reactant)];
+      else if (mechanism_.gas_index(r.reactant) >= 0)
+        kv = r.rate_constant(Tc) * eps;
+      da = std::max(da, kv * R * R / Deff);
+    }
+  }
+  return da;
+}
+
 void ThermalSolver::pore_transport(Particle& p, double* T, double* Y, double* P, double h, Work& w,
                                    Tally& tally) const {
   // One backward-Euler step of the pore gas after the condensed-phase step: the gas each
@@ -947,10 +972,12 @@ void ThermalSolver::advance_converting(std::size_t k, double interval, const Par
   double Ts0 = surface_temperature(T, Y, p.R, p.Tg, p.alpha, p.G, p.Psurf);
   const double a_eff = p.alpha + 4.0 * material_.emissivity * kStefanBoltzmann * Ts0 * Ts0 * Ts0;
   const double Bi = a_eff * p.R / mixture_conductivity(Y + (N - 1) * ns, Ts0);
-  // The Biot criterion is thermal; the resolved pore gas needs its cells (diffusion-limited
-  // gas-solid reactions, tar residence), so 'auto' does not lump it.
+  // The Biot criterion is thermal; the resolved pore gas is lumped with it only where its
+  // internal gradients do not matter: pore Damkohler number (Thiele modulus squared) of the
+  // fastest pore reaction below biot_lumped too.
   p.lumped = settings_.lumped == LumpedMode::always ||
-             (settings_.lumped == LumpedMode::automatic && Bi < settings_.biot_lumped && !npc);
+             (settings_.lumped == LumpedMode::automatic && Bi < settings_.biot_lumped &&
+              (!npc || pore_damkohler(T, Y, p.R, std::max(p.Tg, Ts0)) < settings_.biot_lumped));
   p.nc = p.lumped ? 1 : N;
   const double scale = p.Rn * p.R;
   if (p.lumped) {

@@ -180,6 +180,8 @@ class ThermalSolver {
   void initial_pore_gas(const double* T, const double* rho, double* pore) const;
   double pore_gas_mass(const double* pore, double R, int gas = -1) const;  // gas = -1: all mechanism gases
   double pore_diffusivity(double T) const;
+  // Pore Damkohler number (Thiele modulus squared) of the fastest pore reaction (lumping criterion).
+  double pore_damkohler(const double* T, const double* rho, double R, double T_hot) const;
   const ConversionSettings& conversion() const { return conversion_; }
   double surface_temperature(const double* T, const double* rho, double R, double gas_T, double alpha,
                              double G, double surface_power) const;
