@@ -112,6 +112,31 @@ class LiggghtsReaction(unittest.TestCase):
         print("resolved pores: tar released %.4e vs quasi-steady %.4e; gas held max %.2e kg" % (
             ta[-1]["xc[14]"], tq[-1]["xc[14]"], held.max()))
 
+    def test_char_gasification_bed(self):
+        # Gas-solid reaction (char + steam, eq. 8 inner surface) in a bed: 'composition' instead
+        # of wood, steam diffusing in from the ambient; 1 vs 2 ranks, mass incl. gas held.
+        mech = os.path.join(self.tmp, "char_steam.mech")
+        with open(mech, "w") as f:
+            f.write("species char solid density 1500 cp 1100 conductivity 0.1 surface_area 2e5\n"
+                    "species steam gas molar_mass 0.018 cp 2000\nspecies syngas gas molar_mass 0.015 cp 1500\n"
+                    "reaction gasif char + 1.5 steam -> syngas A 1e-3 Ea 5e4 dh 1.0e7\n")
+        opts = {"mech": mech + " composition char 400", "held_expr": "f_xc[15]",
+                "pore_opts": "density 400 porosity 0.7 pore_gas resolved ambient_mass_fraction steam 0.5"}
+        _, a, ta = self.react("g1", extra=opts)
+        _, b, tb = self.react("g2", px=2, np_ranks=2, extra=opts)
+        scale = np.abs(a).max(axis=0) + 1e-300
+        self.assertLess((np.abs(a - b) / scale).max(), 1e-12)
+        msum = np.array([r["msum"] for r in ta])
+        released = np.array([r["xc[9]"] for r in ta])
+        held = np.array([r["held"] for r in ta])
+        steam = np.array([r["xc[13]"] for r in ta])
+        self.assertLess(msum[-1], 0.99 * msum[1])   # char converts
+        self.assertLess(steam[-1], 0.0)             # steam taken from the ambient
+        self.assertLess(np.abs(msum[1:] + released[1:] + held[1:] - msum[1] - released[1] - held[1]).max()
+                        / msum[0], 1e-12)
+        print("char bed: %.2f %% of the char gasified, steam taken %.3e kg" % (
+            100 * (1 - msum[-1] / msum[1]), -steam[-1]))
+
     def test_moving_converting_particles_stay_stable(self):
         _, screen = run_liggghts(os.path.join(INPUTS, "in.react_motion"), self.tmp,
                                  {"restart_in": "settled.restart"})
@@ -140,7 +165,9 @@ class LiggghtsReaction(unittest.TestCase):
                             ("mechanism gronli density 700 pore_gas resolved ambient_mass_fraction tar 1.5",
                              ("ambient",)),
                             ("mechanism gronli density 700 pore_gas resolved pore_tortuosity 0.5",
-                             ("tortuosity",))):
+                             ("tortuosity",)),
+                            ("mechanism gronli composition char 300", ("density",)),
+                            ("mechanism gronli density 700 composition coal 300", ("coal",))):
             path = os.path.join(self.tmp, "in.bad")
             with open(path, "w") as f:
                 f.write(base % opts)

@@ -53,6 +53,7 @@ FixXdemConversion::FixXdemConversion(LAMMPS* lmp, int narg, char** arg)
   xdem::ConversionSettings conv;
   std::vector<std::string> resolved_only;                   // keywords that need 'pore_gas resolved'
   std::vector<std::pair<std::string, double>> ambient;      // ambient_mass_fraction NAME Y
+  std::vector<std::pair<std::string, double>> initial;      // composition NAME RHO
   material_.density = 1.0;  // unused unless 'density' is given: each particle's rmass/volume is its density
   int iarg = 3;
   auto need = [&](int n, const char* kw) {
@@ -210,6 +211,10 @@ FixXdemConversion::FixXdemConversion(LAMMPS* lmp, int narg, char** arg)
       ambient.emplace_back(arg[iarg + 1], parse_number(kw, arg[iarg + 2]));
       resolved_only.push_back(kw);
       iarg += 3;
+    } else if (!strcmp(kw, "composition")) {
+      need(2, kw);
+      initial.emplace_back(arg[iarg + 1], parse_number(kw, arg[iarg + 2]));
+      iarg += 3;
     } else if (!strcmp(kw, "mass_transfer_coefficient")) {
       parse_load(beta_, kw, one());
       resolved_only.push_back(kw);
@@ -296,14 +301,17 @@ FixXdemConversion::FixXdemConversion(LAMMPS* lmp, int narg, char** arg)
   converting_ = !mech_spec.empty();
   if (!resolved_only.empty() && (!converting_ || conv.pore_gas != xdem::PoreGas::resolved))
     error->fix_error(FLERR, this, ("keyword '" + resolved_only[0] + "' needs 'mechanism' and 'pore_gas resolved'").c_str());
-  if (converting_ && !density_override_)
-    error->fix_error(FLERR, this, "'mechanism' needs 'density' (kg/m3, dry apparent density of new particles; rmass then follows the particle mass)");
+  if (!initial.empty() && !converting_) error->fix_error(FLERR, this, "'composition' needs 'mechanism'");
+  const bool is_preset = mech_spec == "kung" || mech_spec == "balci" || mech_spec == "gronli" ||
+                         mech_spec == "drying" || mech_spec == "none";
+  if (converting_ && !density_override_ && (initial.empty() || is_preset))
+    error->fix_error(FLERR, this, is_preset
+        ? "a preset mechanism needs 'density' (kg/m3, dry apparent density of the wood; rmass then follows the particle mass)"
+        : "'mechanism' needs 'density' (kg/m3, of 'wood' in new particles) or 'composition NAME RHO' (initial partial densities)");
   try {
     if (converting_) {
       xdem::Mechanism mech = xdem::Mechanism::from_spec(mech_spec, char_yield);
-      const bool preset = mech_spec == "kung" || mech_spec == "balci" || mech_spec == "gronli" ||
-                          mech_spec == "drying" || mech_spec == "none";
-      if (preset) {
+      if (is_preset) {
         // The preset's wood is the particle material (c_p, conductivity, skeleton density).
         xdem::Species& wood = mech.species(mech.find("wood"));
         wood.specific_heat = material_.specific_heat;
@@ -314,8 +322,8 @@ FixXdemConversion::FixXdemConversion(LAMMPS* lmp, int narg, char** arg)
       for (std::size_t k = 0; k < mech_lines.size(); ++k)
         mech.amend(mech_lines[k], "mechanism_line " + std::to_string(k + 1));
       const int wood = mech.find("wood");
-      if (wood < 0 || mech.condensed_index(wood) < 0)
-        error->fix_error(FLERR, this, "the mechanism needs a condensed species 'wood' (the initial solid, at 'density')");
+      if (initial.empty() && (wood < 0 || mech.condensed_index(wood) < 0))
+        error->fix_error(FLERR, this, "the mechanism has no condensed species 'wood' to put at 'density': give 'composition NAME RHO'");
       if (!ambient.empty()) {
         conv.ambient_fractions.assign(mech.gases().size(), 0.0);
         for (const auto& a : ambient) {
@@ -326,10 +334,20 @@ FixXdemConversion::FixXdemConversion(LAMMPS* lmp, int narg, char** arg)
         }
       }
       composition_.assign(mech.condensed().size(), 0.0);
-      composition_[mech.condensed_index(wood)] = material_.density;
+      if (initial.empty()) composition_[mech.condensed_index(wood)] = material_.density;
+      for (const auto& c : initial) {
+        const int s = mech.find(c.first);
+        if (s < 0 || mech.condensed_index(s) < 0)
+          error->fix_error(FLERR, this, ("composition: '" + c.first + "' is not a condensed species of the mechanism").c_str());
+        if (!(c.second >= 0.0)) error->fix_error(FLERR, this, "composition: partial densities must be >= 0 (kg/m3)");
+        composition_[mech.condensed_index(s)] = c.second;
+      }
+      double dry = 0.0;
+      for (double y : composition_) dry += y;
+      if (!(dry > 0.0)) error->fix_error(FLERR, this, "composition: the particle density must be > 0");
       if (moisture > 0.0) {
         if (!mech.drying().enabled()) error->fix_error(FLERR, this, "moisture needs a mechanism with drying");
-        composition_[mech.condensed_index(mech.drying().liquid)] += moisture / (1.0 - moisture) * material_.density;
+        composition_[mech.condensed_index(mech.drying().liquid)] += moisture / (1.0 - moisture) * dry;
       }
       solver_.reset(new xdem::ThermalSolver(xdem::Geometry::sphere, material_, settings_, mech, conv));
       ncond_ = solver_->ncondensed();
