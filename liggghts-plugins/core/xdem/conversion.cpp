@@ -27,6 +27,7 @@ std::string fmt(double v) {
   return os.str();
 }
 inline double ipow(double R, int n) { return n == 0 ? 1.0 : (n == 1 ? R : R * R); }
+constexpr double kMinPorosity = 1e-6;  // floor of eps in the pore-gas equations (dense cells still pass gas)
 // rho^order: first order (all presets) without pow(), which is a measurable share of a step.
 inline double order_power(double y, double order) {
   return order == 1.0 ? y : (order == 0.0 ? 1.0 : std::pow(y, order));
@@ -534,35 +535,35 @@ void ThermalSolver::pore_gas(Particle& p, double* T, double* Y, double h, Work& 
 
 // ---- resolved pore gas (eq. 1-4, 13, 15) ------------------------------------------------------
 
-namespace {
-constexpr double kMinPorosity = 1e-6;  // floor of eps in the pore-gas equations (dense cells still pass gas)
-}
-
 double ThermalSolver::pore_diffusivity(double T) const {
   return conversion_.diffusivity * std::pow(T / 293.15, 1.75);
 }
 
-// Ambient mass fractions of the pore components: mechanism gases as set, carrier the rest.
-static void ambient_fractions(const ConversionSettings& cs, int ng, std::vector<double>& Y) {
-  Y.assign(ng + 1, 0.0);
-  double sum = 0.0;
-  for (int g = 0; g < ng && g < int(cs.ambient_fractions.size()); ++g) sum += (Y[g] = cs.ambient_fractions[g]);
-  Y[ng] = std::max(0.0, 1.0 - sum);
+void ThermalSolver::setup_pore_ambient() {
+  // Ambient mass fractions of the pore components (mechanism gases as set, carrier the
+  // rest) and their mixture molar mass: fixed for the solver's life.
+  const int ng = ngas();
+  pore_ambient_.assign(ng + 1, 0.0);
+  double sum = 0.0, inv = 0.0;
+  for (int g = 0; g < ng && g < int(conversion_.ambient_fractions.size()); ++g)
+    sum += (pore_ambient_[g] = conversion_.ambient_fractions[g]);
+  pore_ambient_[ng] = std::max(0.0, 1.0 - sum);
+  for (int i = 0; i <= ng; ++i)
+    inv += pore_ambient_[i] / (i < ng ? mechanism_.species()[mechanism_.gases()[i]].molar_mass : conversion_.ambient_molar_mass);
+  pore_ambient_molar_ = 1.0 / inv;
+}
+
+void ThermalSolver::ambient_pore_gas(const double* T, const double* Y, int cells, double* P) const {
+  const int npc = pore_components(), ns = ncondensed();
+  for (int c = 0; c < cells; ++c) {
+    const double eps = std::max(porosity(Y + c * ns), kMinPorosity);
+    const double rho = conversion_.pressure * pore_ambient_molar_ / (kGasConstant * T[c]);
+    for (int i = 0; i < npc; ++i) P[c * npc + i] = eps * rho * pore_ambient_[i];
+  }
 }
 
 void ThermalSolver::initial_pore_gas(const double* T, const double* Y, double* P) const {
-  const int ng = ngas(), npc = pore_components(), ns = ncondensed();
-  if (!npc) return;
-  std::vector<double> Yinf;
-  ambient_fractions(conversion_, ng, Yinf);
-  double inv = 0.0;
-  for (int i = 0; i < npc; ++i)
-    inv += Yinf[i] / (i < ng ? mechanism_.species()[mechanism_.gases()[i]].molar_mass : conversion_.ambient_molar_mass);
-  for (int c = 0; c < settings_.cells; ++c) {
-    const double eps = std::max(porosity(Y + c * ns), kMinPorosity);
-    const double rho = conversion_.pressure / (inv * kGasConstant * T[c]);
-    for (int i = 0; i < npc; ++i) P[c * npc + i] = eps * rho * Yinf[i];
-  }
+  if (pore_components()) ambient_pore_gas(T, Y, settings_.cells, P);
 }
 
 double ThermalSolver::pore_gas_mass(const double* P, double R, int gas) const {
@@ -609,8 +610,7 @@ void ThermalSolver::pore_transport(Particle& p, double* T, double* Y, double* P,
   const auto& gases = mechanism_.gases();
   const int ng = ngas(), npc = ng + 1, nc = p.nc, ns = p.ns, n = int(geometry_);
   const double factor = volume(1.0) / shell_volume(n, 0.0, 1.0);  // 4 pi, 2 pi or 1
-  std::vector<double> Yinf;
-  ambient_fractions(conversion_, ng, Yinf);
+  const std::vector<double>& Yinf = pore_ambient_;
   auto molar = [&](int i) { return i < ng ? sp[gases[i]].molar_mass : conversion_.ambient_molar_mass; };
   double produced = 0.0, held = 0.0;
   for (int i = 0; i < nc * ng; ++i) produced += w.step_gas[i];
@@ -629,17 +629,11 @@ void ThermalSolver::pore_transport(Particle& p, double* T, double* Y, double* P,
       for (int i = 0; i < npc; ++i) dev = std::max(dev, tot > 0.0 ? std::fabs(P[c * npc + i] / tot - Yinf[i]) : 1.0);
     }
     if (dev <= conversion_.pore_skip) {
-      double inv = 0.0;
-      for (int i = 0; i < npc; ++i) inv += Yinf[i] / molar(i);
-      for (int c = 0; c < nc; ++c) {
-        const double eps = std::max(porosity(Y + c * ns), kMinPorosity);
-        const double rho = conversion_.pressure / (inv * kGasConstant * T[c]);
-        for (int i = 0; i < npc; ++i) {
-          const double m_new = eps * rho * Yinf[i];
-          if (i < ng) (*tally.gas)[i] += (P[c * npc + i] - m_new) * w.vol[c] + w.step_gas[c * ng + i];
-          P[c * npc + i] = m_new;
-        }
-      }
+      for (int c = 0; c < nc; ++c)
+        for (int g = 0; g < ng; ++g) (*tally.gas)[g] += P[c * npc + g] * w.vol[c] + w.step_gas[c * ng + g];
+      ambient_pore_gas(T, Y, nc, P);
+      for (int c = 0; c < nc; ++c)
+        for (int g = 0; g < ng; ++g) (*tally.gas)[g] -= P[c * npc + g] * w.vol[c];
       return;
     }
   }
@@ -652,13 +646,7 @@ void ThermalSolver::pore_transport(Particle& p, double* T, double* Y, double* P,
       tot += P[c * npc + i];
       mol += P[c * npc + i] / molar(i);
     }
-    if (tot > 0.0) {
-      M[c] = tot / mol;  // lagged mixture molar mass
-    } else {
-      double inv = 0.0;
-      for (int i = 0; i < npc; ++i) inv += Yinf[i] / molar(i);
-      M[c] = 1.0 / inv;
-    }
+    M[c] = tot > 0.0 ? tot / mol : pore_ambient_molar_;  // lagged mixture molar mass
     stor[c] = tot;
     pg[c] = tot > 0.0 ? tot / eps[c] * kGasConstant * T[c] / M[c] : conversion_.pressure;  // Newton start
     for (int g = 0; g < ng; ++g) {
@@ -1041,7 +1029,7 @@ void ThermalSolver::advance_converting(std::size_t k, double interval, const Par
       // released gas second order in time (the end state would make it first order).
       w.T_step0.assign(T, T + nc);
       w.eps_step0.resize(nc);
-      for (int i = 0; i < nc; ++i) w.eps_step0[i] = std::max(porosity(Y + i * ns), 1e-6);
+      for (int i = 0; i < nc; ++i) w.eps_step0[i] = std::max(porosity(Y + i * ns), kMinPorosity);
     }
     react(p, T, Y, strang ? 0.5 * h : h, w, tally, eT, eY);
     if (mechanism_.has_surface_reactions()) surface_reactions(p, T, Y, h, w, tally);

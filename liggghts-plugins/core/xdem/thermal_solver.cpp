@@ -100,6 +100,7 @@ ThermalSolver::ThermalSolver(Geometry geometry, const ThermalMaterial& material,
   conversion_ = conversion;
   if (converting() && mechanism_.condensed().empty())
     throw std::invalid_argument("mechanism: at least one condensed species is needed");
+  if (conversion_.pore_gas == PoreGas::resolved) setup_pore_ambient();
   if (mechanism_.has_heterogeneous_reactions() && conversion_.pore_gas != PoreGas::resolved)
     throw std::invalid_argument("mechanism: gas-solid reactions (REACTANT + GAS -> ...) need the resolved pore gas "
                                 "(pore_gas resolved)");

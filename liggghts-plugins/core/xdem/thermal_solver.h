@@ -242,6 +242,10 @@ class ThermalSolver {
   bool constant_cp_ = false; // all condensed species have constant c_p
   Mechanism mechanism_;
   ConversionSettings conversion_;
+  std::vector<double> pore_ambient_;    // resolved pore gas: ambient mass fractions (gases, carrier)
+  double pore_ambient_molar_ = 0.0;     // and their mixture molar mass (kg/mol)
+  void setup_pore_ambient();
+  void ambient_pore_gas(const double* T, const double* rho, int cells, double* pore) const;  // equilibrium fill
   std::vector<double> unit_face_area_;  // r^n G_n at faces j = 0..N for R = 1
   std::vector<double> unit_volume_;     // shell volumes for R = 1
 };
