@@ -125,18 +125,9 @@ void read_conversion(const json& v, Case& c) {
   cv.on = true;
   const std::string spec = text(v, W, "mechanism", true);
   const double char_yield = number(v, W, "char_yield", false, 0.0);
-  const bool preset = spec == "kung" || spec == "balci" || spec == "gronli" || spec == "drying" || spec == "none";
   try {
     cv.mechanism = xdem::Mechanism::from_spec(spec, char_yield);
-    if (preset) {
-      // The preset's wood is the particle material: its c_p, conductivity and skeleton density.
-      xdem::Species& wood = cv.mechanism.species(cv.mechanism.find("wood"));
-      wood.specific_heat = c.material.specific_heat;
-      wood.conductivity = c.material.conductivity;
-      wood.density = c.material.density / (1.0 - c.material.porosity);
-      xdem::Species& chr = cv.mechanism.species(cv.mechanism.find("char"));
-      chr.density = wood.density;
-    }
+    if (xdem::Mechanism::is_preset(spec)) cv.mechanism.adopt_material(c.material);
     if (v.contains("statements")) {
       const json& st = v.at("statements");
       if (!st.is_array()) throw InputError("'conversion.statements' must be a list of mechanism lines");

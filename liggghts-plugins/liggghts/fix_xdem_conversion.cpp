@@ -302,8 +302,7 @@ FixXdemConversion::FixXdemConversion(LAMMPS* lmp, int narg, char** arg)
   if (!resolved_only.empty() && (!converting_ || conv.pore_gas != xdem::PoreGas::resolved))
     error->fix_error(FLERR, this, ("keyword '" + resolved_only[0] + "' needs 'mechanism' and 'pore_gas resolved'").c_str());
   if (!initial.empty() && !converting_) error->fix_error(FLERR, this, "'composition' needs 'mechanism'");
-  const bool is_preset = mech_spec == "kung" || mech_spec == "balci" || mech_spec == "gronli" ||
-                         mech_spec == "drying" || mech_spec == "none";
+  const bool is_preset = xdem::Mechanism::is_preset(mech_spec);
   if (converting_ && !density_override_ && (initial.empty() || is_preset))
     error->fix_error(FLERR, this, is_preset
         ? "a preset mechanism needs 'density' (kg/m3, dry apparent density of the wood; rmass then follows the particle mass)"
@@ -311,14 +310,7 @@ FixXdemConversion::FixXdemConversion(LAMMPS* lmp, int narg, char** arg)
   try {
     if (converting_) {
       xdem::Mechanism mech = xdem::Mechanism::from_spec(mech_spec, char_yield);
-      if (is_preset) {
-        // The preset's wood is the particle material (c_p, conductivity, skeleton density).
-        xdem::Species& wood = mech.species(mech.find("wood"));
-        wood.specific_heat = material_.specific_heat;
-        wood.conductivity = material_.conductivity;
-        wood.density = material_.density / (1.0 - std::min(material_.porosity, 0.999));
-        mech.species(mech.find("char")).density = wood.density;
-      }
+      if (is_preset) mech.adopt_material(material_);
       for (std::size_t k = 0; k < mech_lines.size(); ++k)
         mech.amend(mech_lines[k], "mechanism_line " + std::to_string(k + 1));
       const int wood = mech.find("wood");
@@ -354,7 +346,7 @@ FixXdemConversion::FixXdemConversion(LAMMPS* lmp, int narg, char** arg)
       ngas_ = solver_->ngas();
       npore_ = solver_->pore_components();
       // Without a given beta0 but with gas_velocity: Ranz-Marshall Sherwood number (core: Sh = 2 otherwise).
-      if (npore_ && !beta_.given && use_velocity_) sherwood_diffusivity_ = conv.diffusivity;
+      sherwood_beta_ = npore_ && !beta_.given && use_velocity_;
       conv_totals_.assign(ngas_ + 2, 0.0);
     } else {
       solver_.reset(new xdem::ThermalSolver(xdem::Geometry::sphere, material_, settings_));
@@ -585,7 +577,7 @@ void FixXdemConversion::thermal_update(double interval) {
   if (T_rad_.given) evaluate_load(T_rad_, w_G_);
   else evaluate_load(G_, w_G_);
   if (beta_.given) evaluate_load(beta_, w_beta_);
-  else if (sherwood_diffusivity_ > 0.0) w_beta_.assign(nlocal, 0.0);
+  else if (sherwood_beta_) w_beta_.assign(nlocal, 0.0);
 
   w_alpha_.resize(nlocal);
   w_psurf_.assign(nlocal, 0.0);
@@ -612,7 +604,7 @@ void FixXdemConversion::thermal_update(double interval) {
       const double du[3] = {w_ux_[i] - v[i][0], w_uy_[i] - v[i][1], w_uz_[i] - v[i][2]};
       const double speed = std::sqrt(du[0] * du[0] + du[1] * du[1] + du[2] * du[2]);
       w_alpha_[i] = xdem::heat_transfer_coefficient(radius[i], speed, gas_, bed_voidage_);
-      if (sherwood_diffusivity_ > 0.0)
+      if (sherwood_beta_)
         w_beta_[i] = xdem::mass_transfer_coefficient(radius[i], speed, gas_, solver_->pore_diffusivity(w_gasT_[i]),
                                                      bed_voidage_);
     }
@@ -661,7 +653,7 @@ void FixXdemConversion::thermal_update(double interval) {
       st.pore_stride = width();
       c_held.assign(nlocal, 0.0);
       cx.pore_gas_mass = c_held.data();
-      if (beta_.given || sherwood_diffusivity_ > 0.0) loads.mass_transfer = w_beta_.data();
+      if (beta_.given || sherwood_beta_) loads.mass_transfer = w_beta_.data();
     }
   }
   xdem::ThermalExchange ex;

@@ -99,7 +99,7 @@ class FixXdemConversion : public FixPerAtomRows {
   int ncond_ = 0, ngas_ = 0;
   int npore_ = 0;  // resolved pore gas: components per cell (gases + carrier), else 0
   Load beta_;      // mass_transfer_coefficient (resolved pore gas)
-  double sherwood_diffusivity_ = -1.0;  // > 0: beta0 from Ranz-Marshall Sherwood with gas_velocity
+  bool sherwood_beta_ = false;  // beta0 from Ranz-Marshall Sherwood with gas_velocity
   bool update_mass_ = true;
   std::vector<double> composition_;  // kg/m3 of each condensed species at insertion
   std::vector<double> conv_totals_;  // this rank's cumulative: released per gas, Q_reaction, H_released

@@ -3,6 +3,7 @@
 
 #include "constants.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <fstream>
@@ -360,9 +361,20 @@ Mechanism Mechanism::preset(const std::string& name, double char_yield) {
   return parse(preset_text(name, char_yield), "preset " + name);
 }
 
+bool Mechanism::is_preset(const std::string& name) {
+  return name == "kung" || name == "balci" || name == "gronli" || name == "drying" || name == "none";
+}
+
+void Mechanism::adopt_material(const ThermalMaterial& m) {
+  Species& wood = species(find("wood"));
+  wood.specific_heat = m.specific_heat;
+  wood.conductivity = m.conductivity;
+  wood.density = m.density / (1.0 - std::min(m.porosity, 0.999));
+  species(find("char")).density = wood.density;
+}
+
 Mechanism Mechanism::from_spec(const std::string& spec, double char_yield) {
-  if (spec == "kung" || spec == "balci" || spec == "gronli" || spec == "drying" || spec == "none")
-    return preset(spec, char_yield);
+  if (is_preset(spec)) return preset(spec, char_yield);
   const std::string path = spec.compare(0, 5, "file:") == 0 ? spec.substr(5) : spec;
   std::ifstream in(path);
   if (!in) throw std::invalid_argument("mechanism '" + spec + "' is neither a preset (kung, balci, gronli, drying, none) nor a readable file");

@@ -5,6 +5,7 @@
 // Presets of Table 2: kung, balci (one step), gronli (three primary + tar cracking).
 // Doc: liggghts-plugins/doc/mechanism.md
 #pragma once
+#include "material.h"
 #include "polynomial.h"
 
 #include <string>
@@ -78,6 +79,10 @@ class Mechanism {
   static std::string preset_text(const std::string& name, double char_yield = 0.0);
   // A preset name or "file:PATH" / a path: read and parse.
   static Mechanism from_spec(const std::string& spec, double char_yield = 0.0);
+  static bool is_preset(const std::string& name);  // kung, balci, gronli, drying, none
+  // Presets: their wood is the particle material (c_p, conductivity, skeleton density
+  // rho / (1 - eps)); char gets the same skeleton density.
+  void adopt_material(const ThermalMaterial& material);
 
   // Apply "species NAME key value ..." style overrides after construction (same syntax).
   void amend(const std::string& line, const std::string& origin = "mechanism");
