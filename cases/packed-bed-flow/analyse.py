@@ -211,6 +211,7 @@ def analyse(run_dir, plot=True):
     eps_cfd = eps_cfd.reshape(nz, ny, nx)
     pr = pr.reshape(nz, ny, nx)
     U_prev = read_field(os.path.join(cfd, prev[-1][1], "U"))[0][:, 2].reshape(nz, ny, nx) if prev else None
+    p_prev = read_field(os.path.join(cfd, prev[-1][1], "p"))[0].reshape(nz, ny, nx) if prev else None
 
     # regions: distance of cell centres from the walls, in particle diameters
     I, J = np.meshgrid(np.arange(nx), np.arange(ny), indexing="xy")
@@ -301,8 +302,10 @@ def analyse(run_dir, plot=True):
     # pressure drop over the bed: plenum layer below z = 0 to the first layer above the bed
     k0 = int(np.nonzero(zc < 0)[0][-1])
     k1 = int(np.nonzero(zc > H)[0][0])
-    pm = pr.mean(axis=(1, 2)) + rho * G_ACC * zc          # without the hydrostatic part
-    dp = float(pm[k0] - pm[k1])
+    def bed_drop(pfield):   # layer means without the hydrostatic part
+        pm = pfield.mean(axis=(1, 2)) + rho * G_ACC * zc
+        return float(pm[k0] - pm[k1])
+    dp = bed_drop(pr)
     dz = np.full(k1 - k0 + 1, h)
     dz[0] = dz[-1] = 0.5 * h
     # Rayleigh monotonicity (a network of monotone resistors): cutting the lateral links
@@ -310,22 +313,30 @@ def analyse(run_dir, plot=True):
     eps_span = eps_check[k0:k1 + 1].reshape(k1 - k0 + 1, -1)
     dp_columns = parallel_columns_pressure_drop(eps_span, dz, Us, D, rho, mu)
     dp_layers = parallel_layers_pressure_drop(eps_span, dz, Us, D, rho, mu)
+    # the same bounds on xdemFoam's own voidage field: a check of the solver, not of the model
+    eps_span_cfd = eps_cfd[k0:k1 + 1].reshape(k1 - k0 + 1, -1)
+    dp_bounds_cfd = [parallel_layers_pressure_drop(eps_span_cfd, dz, Us, D, rho, mu),
+                     parallel_columns_pressure_drop(eps_span_cfd, dz, Us, D, rho, mu)]
     bulk_box = porosity.bulk_region(box, H, 2 * D)
     eps_bulk = porosity.region_porosity(pk, bulk_box)[0]
     eps_bed = 1.0 - float(porosity.sphere_box_volumes(pk, [0, W, 0, W, 0, H]).sum()) / (W * W * H)
     dp_ergun_bulk = float(ergun_gradient(Us, eps_bulk, D, rho, mu)) * H
     dp_ergun_bed = float(ergun_gradient(Us, eps_bed, D, rho, mu)) * H
 
-    steady = None
-    if U_prev is not None:
-        steady = float(abs(Uz - U_prev)[zc[:, None, None] * np.ones_like(Uz) < H].max() / Ub)
+    steady = steady95 = steady_dp = None
+    if U_prev is not None:   # change over the last window, cells of the bed
+        change = abs(Uz - U_prev)[zc < H] / Ub
+        steady, steady95 = float(change.max()), float(np.percentile(change, 95))
+        steady_dp = abs(bed_drop(p_prev) / dp - 1.0)
     s = dict(run=p["name"], set=p["set"], D=D, cell=h, cells_per_D=D / h, smoothing=p["smoothing"],
              particles=pk.n, cells=[nx, ny, nz], bed_height=H, time=t_end,
-             steady_change_over_window=steady, steady_window=p["steady_window"],
+             steady_change_over_window=steady, steady_change_95_percentile=steady95,
+             steady_pressure_drop_change=steady_dp, steady_window=p["steady_window"],
              superficial_velocity=Us, bulk_velocity=Ub, bulk_velocity_ergun=Ub_ergun,
              bulk_voidage_cells=eps_b_cells, porosity_bulk=eps_bulk, porosity_bed=eps_bed,
              pressure_gradient_bulk=G, ergun_gradient_bulk=float(ergun_gradient(Us, eps_bulk, D, rho, mu)),
              pressure_drop=dp, pressure_drop_columns=dp_columns, pressure_drop_layers=dp_layers,
+             pressure_drop_bounds_cfd_voidage=dp_bounds_cfd,
              pressure_drop_ergun_bulk=dp_ergun_bulk, ergun_cells_without_solid=empty_cells,
              pressure_drop_ergun_bed=dp_ergun_bed, pressure_drop_span=[float(zc[k0]), float(zc[k1])],
              mass_flux_inlet=Q, mass_flux_outlet=-outlet_flux if outlet_flux < 0 else outlet_flux,
@@ -347,7 +358,7 @@ def plot_sections(path, s, xs, eps, Uz, u_ergun, Ub, Ub_ergun):
     for row, name in enumerate(("upper", "lower")):
         k = s["sections"][name]["k"]
         for col, (data, title, cmap, lim) in enumerate((
-                (eps[k], "voidage (exact, cells)", "viridis", (0.0, 1.0)),
+                (eps[k], "voidage (exact, cells)", "viridis", (0.2, 0.8)),
                 (Uz[k] / Ub, "CFD $U_z/U_b$", "inferno", (0.0, vmax)),
                 (u_ergun[k] / Ub_ergun, "Ergun from voidage $u/u_b$", "inferno", (0.0, vmax)))):
             im = ax[row, col].pcolormesh(xs, xs, data, cmap=cmap, vmin=lim[0], vmax=lim[1])

@@ -31,8 +31,9 @@ def main():
             "bulk_velocity", "wall_excess_cfd", "corner_excess_cfd", "first_row_excess_cfd", "wall_excess_ergun",
             "corner_excess_ergun", "wall_flux_excess_cfd", "corner_flux_excess_cfd", "voidage_wall", "voidage_corner",
             "voidage_bulk_cells", "lower_bulk_Uz_over_Ub", "upper_bulk_Uz_over_Ub", "pressure_drop",
-            "pressure_drop_columns", "pressure_drop_ergun_bulk", "pressure_drop_ergun_bed",
-            "mass_flux_max_rel_deviation", "steady_change", "wall_time_s"]
+            "pressure_drop_layers", "pressure_drop_columns", "pressure_drop_ergun_bulk", "pressure_drop_ergun_bed",
+            "mass_flux_max_rel_deviation", "steady_change_max", "steady_change_95", "steady_pressure_drop_change",
+            "wall_time_s"]
     rows = []
     for s in S:
         r = s["regions"]
@@ -43,9 +44,10 @@ def main():
                      r["corner"]["ergun_velocity_excess"], r["wall"]["cfd_flux_excess"],
                      r["corner"]["cfd_flux_excess"], r["wall"]["voidage_exact"], r["corner"]["voidage_exact"],
                      s["bulk_voidage_cells"], s["sections"]["lower"]["bulk_Uz_over_Ub"],
-                     s["sections"]["upper"]["bulk_Uz_over_Ub"], s["pressure_drop"], s["pressure_drop_columns"],
-                     s["pressure_drop_ergun_bulk"], s["pressure_drop_ergun_bed"],
+                     s["sections"]["upper"]["bulk_Uz_over_Ub"], s["pressure_drop"], s["pressure_drop_layers"],
+                     s["pressure_drop_columns"], s["pressure_drop_ergun_bulk"], s["pressure_drop_ergun_bed"],
                      s["mass_flux_max_rel_deviation"], s["steady_change_over_window"],
+                     s["steady_change_95_percentile"], s["steady_pressure_drop_change"],
                      timing.get("flow-" + s["run"], float("nan"))])
     with open(os.path.join(OUT, "results.csv"), "w") as f:
         w = csv.writer(f)
@@ -60,19 +62,22 @@ def main():
     with open(os.path.join(OUT, "results.md"), "w") as f:
         f.write("| run | D (m) | cell (m) | smoothing (m) | U_b (m/s) | wall: CFD / Ergun from voidage | "
                 "corner: CFD / Ergun | first cell row (CFD) | voidage wall / corner / bulk | "
-                "Δp CFD / columns / Ergun bulk / Ergun bed (Pa) | max mass-flux deviation | steady | wall time (s) |\n")
+                "Δp CFD / layers / columns / Ergun bulk / Ergun bed (Pa) | max mass-flux deviation | "
+                "steady: ΔU max / 95 % / Δp | wall time (s) |\n")
         f.write("|" + "---|" * 13 + "\n")
         for s, row in zip(S, rows):
             r = s["regions"]
             f.write("| %s | %g | %g | %g | %.4f | %+.0f %% / %+.0f %% | %+.0f %% / %+.0f %% | %+.0f %% | "
-                    "%.3f / %.3f / %.3f | %.3g / %.3g / %.3g / %.3g | %.1e | %.1e | %.0f |\n"
+                    "%.3f / %.3f / %.3f | %.3g / %.3g / %.3g / %.3g / %.3g | %.1e | %.0e / %.0e / %.0e | %.0f |\n"
                     % (s["run"], s["D"], s["cell"], s["smoothing"], s["bulk_velocity"],
                        100 * r["wall"]["cfd_velocity_excess"], 100 * r["wall"]["ergun_velocity_excess"],
                        100 * r["corner"]["cfd_velocity_excess"], 100 * r["corner"]["ergun_velocity_excess"],
                        100 * r["first_cell_row"]["cfd_velocity_excess"], r["wall"]["voidage_exact"],
                        r["corner"]["voidage_exact"], s["bulk_voidage_cells"], s["pressure_drop"],
-                       s["pressure_drop_columns"], s["pressure_drop_ergun_bulk"], s["pressure_drop_ergun_bed"],
-                       s["mass_flux_max_rel_deviation"], s["steady_change_over_window"], row[-1]))
+                       s["pressure_drop_layers"], s["pressure_drop_columns"], s["pressure_drop_ergun_bulk"],
+                       s["pressure_drop_ergun_bed"], s["mass_flux_max_rel_deviation"],
+                       s["steady_change_over_window"], s["steady_change_95_percentile"],
+                       s["steady_pressure_drop_change"], row[-1]))
     plot_profiles(S, dirs)
     plot_balance(S, dirs)
     print(open(os.path.join(OUT, "results.md")).read())
@@ -83,7 +88,7 @@ def plot_profiles(S, dirs):
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     sets = sorted({s["set"] for s in S})
-    fig, ax = plt.subplots(2, len(sets), figsize=(6 * len(sets), 7.5), squeeze=False, sharex=True,
+    fig, ax = plt.subplots(2, len(sets), figsize=(6 * len(sets), 7.5), squeeze=False, sharex="col",
                            constrained_layout=True)
     for c, name in enumerate(sets):
         for s, d in zip(S, dirs):
@@ -125,10 +130,11 @@ def plot_balance(S, dirs):
     ax[0].legend(fontsize=8)
     names = [s["run"] for s in S]
     x = np.arange(len(S))
-    for k, (key, lab) in enumerate((("pressure_drop", "CFD"), ("pressure_drop_columns", "parallel columns (Ergun, voidage)"),
+    for k, (key, lab) in enumerate((("pressure_drop", "CFD"), ("pressure_drop_layers", "Ergun layers (lower bound)"),
+                                     ("pressure_drop_columns", "Ergun columns (upper bound)"),
                                      ("pressure_drop_ergun_bulk", "Ergun, bulk porosity"),
                                      ("pressure_drop_ergun_bed", "Ergun, whole-bed porosity"))):
-        ax[1].bar(x + (k - 1.5) * 0.2, [s[key] for s in S], 0.2, label=lab)
+        ax[1].bar(x + (k - 2) * 0.16, [s[key] for s in S], 0.16, label=lab)
     ax[1].set_xticks(x)
     ax[1].set_xticklabels(names)
     ax[1].set_ylabel("pressure drop over the bed (Pa)")
