@@ -9,7 +9,8 @@ the case's analysis from the packing's exact voidage and Ergun's equation only:
 * the bed's pressure drop lies between the two resistor-network bounds of Ergun columns
   and Ergun layers, and below Ergun's drop at the bulk porosity (the wall bypass);
 * the velocity excess near the walls and in the corners is positive, larger in the
-  corners, and agrees with the excess the cells' voidage implies under Ergun."""
+  corners, and agrees with the excess the cells' voidage implies under Ergun;
+* 2 CFD x 2 DEM ranks give the serial answer."""
 import json
 import os
 import shutil
@@ -109,6 +110,33 @@ class PackedBedFlowReduced(unittest.TestCase):
             # predicted one, not exactly.
             self.assertLess(abs(r[name]["cfd_velocity_excess"] / r[name]["ergun_velocity_excess"] - 1.0), 0.25)
         self.assertGreater(r["corner"]["cfd_velocity_excess"], r["wall"]["cfd_velocity_excess"])
+
+    def test_two_by_two_ranks_equal_one_by_one(self):
+        # The same bed on 2 CFD x 2 DEM ranks (CFD split in z, reconstructed): the fields
+        # equal the serial run to the linear solvers' tolerance (p to 1e-9 Pa absolute
+        # against a drop of 0.6 Pa), so 1e-6 relative is a margin of ~100.
+        tu.require("mpirun")
+        run = os.path.join(self.work, "runs", "reduced", "flow-2x2")
+        packing = os.path.join(self.work, "runs", "reduced", "dump.fill")
+        env = dict(os.environ, XDEM_ROOT=xc.ROOT, XDEM_BUILD=xc.build_dir())
+        for cmd in (["setup.py", "reduced", packing, run, "--cfd-ranks", "2"],
+                    [os.path.join(xc.ROOT, "scripts", "run-coupled"), run, "--cfd-ranks", "2", "--dem-ranks", "2",
+                     "--timeout", "60", "--reconstruct", "--quiet"],
+                    ["analyse.py", run]):
+            p = subprocess.run(["/usr/bin/python3"] + cmd, cwd=self.work, env=env, stdout=subprocess.PIPE,
+                               stderr=subprocess.STDOUT, text=True, errors="replace", timeout=300)
+            self.assertEqual(p.returncode, 0, p.stdout[-3000:])
+        b = json.load(open(os.path.join(run, "analysis", "summary.json")))
+        a = self.s
+        tu.report("packed-bed-flow (reduced): 2 x 2 ranks vs 1 x 1: dp %+.1e, U_b %+.1e (relative), wall excess %+.1e"
+                  % (b["pressure_drop"] / a["pressure_drop"] - 1, b["bulk_velocity"] / a["bulk_velocity"] - 1,
+                     b["regions"]["wall"]["cfd_velocity_excess"] - a["regions"]["wall"]["cfd_velocity_excess"]))
+        self.assertAlmostEqual(b["pressure_drop"] / a["pressure_drop"], 1.0, delta=1e-6)
+        self.assertAlmostEqual(b["bulk_velocity"] / a["bulk_velocity"], 1.0, delta=1e-6)
+        for name in ("wall", "corner"):
+            self.assertAlmostEqual(b["regions"][name]["cfd_velocity_excess"],
+                                   a["regions"][name]["cfd_velocity_excess"], delta=1e-6)
+        self.assertLess(b["mass_flux_max_rel_deviation"], 1e-6)
 
 
 if __name__ == "__main__":

@@ -24,6 +24,7 @@ sys.path.insert(0, os.path.join(ROOT, "scripts"))
 import foamcase  # noqa: E402  the OpenFOAM dictionary writer
 import porosity  # noqa: E402  reads the packing
 
+DENSITY = 700.0   # kg/m^3, the fill's wood (../packed-bed-porosity/case.json); the fixed particles never use it
 TIMEOUT = 120.0   # s, coupling timeout (a fluid step of the finest mesh takes seconds)
 
 
@@ -121,7 +122,7 @@ def write_dem(dem, pk, p, width, steps):
                 % (pk.source, pk.n, pk.n))
         f.write("0 %.17g xlo xhi\n0 %.17g ylo yhi\n0 %.17g zlo zhi\n\nAtoms\n\n" % (width, width, top))
         for i in range(pk.n):
-            f.write("%d 1 %.17g 700 %.17g %.17g %.17g\n" % (pk.id[i], 2 * pk.r[i], pk.x[i], pk.y[i], pk.z[i]))
+            f.write("%d 1 %.17g %.17g %.17g %.17g %.17g\n" % (pk.id[i], 2 * pk.r[i], DENSITY, pk.x[i], pk.y[i], pk.z[i]))
     with open(os.path.join(dem, "in.dem"), "w") as f:
         f.write("""# Packed-bed flow (../README.md): the settled packing held fixed (no integrator),
 # two-way drag with xdemFoam by fix xdem/couple.  Written by ../setup.py.
