@@ -19,6 +19,7 @@
 #include <fstream>
 #include <iostream>
 #include <memory>
+#include <optional>
 #include <stdexcept>
 #include <sstream>
 #include <string>
@@ -49,7 +50,7 @@ const std::pair<const char*, const char*> kPaths[] = {
     {"ambient.gas.prandtl", "gas_prandtl"}, {"ambient.bed_voidage", "bed_voidage"},
     {"ambient.radiation_temperature", "radiation_temperature"}, {"ambient.incident_radiation", "incident_radiation"},
     {"heat_sources.surface_flux", "surface_flux"}, {"heat_sources.volumetric", "volumetric"},
-    {"solver.scheme", "scheme"}, {"solver.time_step", "time_step"}, {"solver.tolerance", "tolerance"},
+    {"solver.accuracy", "accuracy"}, {"solver.biot_max", "biot_max"}, {"solver.scheme", "scheme"}, {"solver.time_step", "time_step"}, {"solver.tolerance", "tolerance"},
     {"solver.lumped", "lumped"}, {"solver.biot_lumped", "biot_lumped"}, {"solver.max_substeps", "max_substeps"},
     {"conversion.mechanism", "mechanism"}, {"conversion.char_yield", "char_yield"},
     {"conversion.char_conductivity", "char_conductivity"},
@@ -312,7 +313,24 @@ int main(int argc, char** argv) {
     if (!summary_file.empty()) sum.reset(new xdem::OutputFile(summary_file, "--summary"));
     xdem::KeyTable table("key");
     case_keys(table);
-    const Case c = read_case(parse_case_file(case_file), table);
+    Case c = read_case(parse_case_file(case_file), table);
+    std::optional<double> case_biot;
+    if (c.particle.automatic_grid() && !c.particle.biot_max) {
+      // The grid for this particle's own Biot number: the largest over the temperatures it
+      // will see (conductivity and linearised radiation depend on T), from the initial film.
+      std::vector<double> unused;
+      const xdem::ThermalSolver probe = c.particle.assemble(unused);
+      const xdem::Surroundings& a = c.particle.surroundings;
+      const double rad = a.radiation_temperature.given ? a.radiation_temperature.value : a.incident_radiation.value;
+      const xdem::Film f = c.particle.film(probe, c.radius, a.gas_temperature.value, a.alpha.value,
+                                           std::fabs(a.velocity[0].value), rad, a.mass_transfer.value);
+      double Bi = 0.0;
+      for (double T : {c.particle.initial_temperature, a.gas_temperature.value,
+                       a.radiation_temperature.given ? a.radiation_temperature.value : 0.0})
+        if (T > 0.0) Bi = std::max(Bi, probe.biot(T, c.radius, f.alpha));
+      case_biot = Bi;
+    }
+    c.particle.choose_grid(case_biot);
     const xdem::ParticleCase& pc = c.particle;
     std::vector<double> composition;
     const xdem::ThermalSolver solver = pc.assemble(composition);

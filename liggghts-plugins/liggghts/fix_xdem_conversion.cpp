@@ -59,6 +59,11 @@ FixXdemConversion::FixXdemConversion(LAMMPS* lmp, int narg, char** arg)
     std::size_t pos = 0;
     kv = keys_.read(keys_.split(std::vector<std::string>(arg + 3, arg + narg), pos));
     case_ = xdem::ParticleCase::from_keys(kv);
+    case_.choose_grid();  // per-atom columns are fixed here: the Biot bound biot_max (default 100)
+    if (case_.settings.cells > 1000)
+      throw std::invalid_argument("keyword 'accuracy' = " + xdem::number_text(case_.accuracy) + " needs " +
+                                  std::to_string(case_.settings.cells) + " cells, more than the 1000 allowed; "
+                                  "raise accuracy or lower biot_max");
     solver_.reset(new xdem::ThermalSolver(case_.assemble(composition_)));
   } catch (const std::invalid_argument& e) {
     error->fix_error(FLERR, this, e.what());

@@ -30,12 +30,15 @@ void ParticleCase::add_keys(KeyTable& t) {
   t.add("pore_gas_conductivity", K::property, "W/(m K)").choices = {"air"};  // default: air lambda_g(T)
   t.add("pore_diameter", K::number, "m").at_least(0);
   t.add("emissivity", K::number).fraction();
-  t.add("cells", K::integer).at_least(1).at_most(100000).preset(10);
+  t.add("cells", K::integer).at_least(1).at_most(100000).described("equal radial shells; default: from accuracy");
+  t.add("accuracy", K::number).above(0).at_most(0.1).preset(kDefaultAccuracy).exclude("cells")
+      .described("error of centre, mean and surface temperature / span aimed at by the automatic grid");
+  t.add("biot_max", K::number).at_least(0).exclude("cells").described("largest Biot number the automatic grid serves");
   t.add("scheme", K::choice).preset("trbdf2").choices = {"trbdf2", "euler"};
   t.add("time_step", K::number, "s").at_least(0);
   t.add("tolerance", K::number, "K").above(0).preset(0.01);
   t.add("lumped", K::choice).preset("auto").choices = {"auto", "never", "always", "no=never", "yes=always"};
-  t.add("biot_lumped", K::number).at_least(0).preset(0.1);
+  t.add("biot_lumped", K::number).at_least(0).described("lumped below; default 0.1 with cells, else from accuracy");
   t.add("max_substeps", K::integer).at_least(1).at_most(1e9).preset(100000);
   // Surroundings.
   t.add("gas_temperature", K::load, "K").above(0).must().described("ambient gas temperature");
@@ -102,12 +105,16 @@ ParticleCase ParticleCase::from_keys(const KeyValues& v) {
   m.pore_diameter = v.number("pore_diameter");
   m.emissivity = v.number("emissivity");
   SolverSettings& s = c.settings;
-  s.cells = int(v.integer("cells"));
+  c.cells_given = v.has("cells");
+  s.cells = c.cells_given ? int(v.integer("cells")) : 10;
+  c.accuracy = v.number("accuracy");
+  if (v.has("biot_max")) c.biot_max = v.number("biot_max");
   s.scheme = parse_time_scheme(v.word("scheme"));
   s.time_step = v.number("time_step");
   s.tolerance = v.number("tolerance");
   s.lumped = parse_lumped_mode(v.word("lumped"));
-  s.biot_lumped = v.number("biot_lumped");
+  c.biot_lumped_given = v.has("biot_lumped");
+  s.biot_lumped = c.biot_lumped_given ? v.number("biot_lumped") : 0.1;
   s.max_substeps = int(v.integer("max_substeps"));
 
   Surroundings& a = c.surroundings;
@@ -147,6 +154,15 @@ ParticleCase ParticleCase::from_keys(const KeyValues& v) {
   cv.pore_storage = v.flag("pore_storage");
   c.ambient_fractions = v.named("ambient_mass_fraction");
   return c;
+}
+
+void ParticleCase::choose_grid(std::optional<double> case_biot) {
+  // Converting particles keep 10 equal shells: their resolution is set by the reaction
+  // front crossing the whole radius, not by the conduction boundary layer (mechanism.md).
+  if (!automatic_grid()) return;
+  const double Bi = biot_max ? *biot_max : case_biot ? *case_biot : kDefaultBiotMax;
+  settings.cells = cells_for_accuracy(geometry, accuracy, Bi);
+  if (!biot_lumped_given) settings.biot_lumped = biot_lumped_for_accuracy(accuracy);
 }
 
 std::string ParticleCase::name(const std::string& key) const {

@@ -43,6 +43,12 @@ struct ParticleCase {
   ThermalMaterial material;
   bool density_given = false;  // else material.density = 1 (the fix takes each particle's rmass / volume)
   SolverSettings settings;
+  // Grid: `cells` given = that many equal shells (and biot_lumped 0.1 unless given); else,
+  // for inert particles, choose_grid() sets cells (and biot_lumped) for `accuracy` at the
+  // Biot bound biot_max (given), else the front end's estimate, else kDefaultBiotMax.
+  bool cells_given = false, biot_lumped_given = false;
+  double accuracy = kDefaultAccuracy;
+  std::optional<double> biot_max;
   // Conversion (empty mechanism: inert).
   std::string mechanism;
   bool char_conductivity_given = false;
@@ -56,6 +62,9 @@ struct ParticleCase {
   Surroundings surroundings;
 
   bool converting() const { return !mechanism.empty(); }
+  bool automatic_grid() const { return !cells_given && !converting(); }
+  // Set the automatic grid (after geometry is set, before assemble); no-op with cells given.
+  void choose_grid(std::optional<double> case_biot = std::nullopt);
 
   // The keys of a particle case (LIGGGHTS keyword names; JSON front ends map paths to them).
   static void add_keys(KeyTable& table);

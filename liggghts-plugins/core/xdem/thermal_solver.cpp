@@ -68,6 +68,35 @@ const char* to_string(Geometry g) {
 
 const char* to_string(TimeScheme s) { return s == TimeScheme::euler ? "euler" : "trbdf2"; }
 
+int cells_for_accuracy(Geometry geometry, double accuracy, double biot) {
+  if (!(accuracy > 0.0) || !std::isfinite(accuracy))
+    throw std::invalid_argument("accuracy = " + fmt(accuracy) + " must be > 0");
+  if (!(biot >= 0.0) || std::isnan(biot)) throw std::invalid_argument("biot_max = " + fmt(biot) + " must be >= 0");
+  // C(Bi) = max over N = 2..40 and Fo in [0.02, 3] of N^2 x the largest error (centre, mean,
+  // surface) / span: the exact solution of the semi-discrete equations (eigenvectors, no time
+  // error) against the series of tests/analytic_conduction.py; made non-decreasing in Bi (the
+  // slab's 0.32 at Bi = 10 raised to 0.535), constant beyond Bi = 1000, ~ Bi below 0.003.
+  static const double kBi[] = {0.003, 0.01, 0.03, 0.1, 0.3, 1, 3, 10, 30, 100, 1000};
+  static const double kC[3][11] = {
+      {0.00168, 0.00558, 0.0166, 0.0536, 0.147, 0.368, 0.535, 0.535, 0.535, 0.576, 0.607},  // slab
+      {0.00172, 0.0057, 0.0169, 0.0546, 0.149, 0.365, 0.501, 0.577, 0.875, 0.982, 1.04},    // cylinder
+      {0.00178, 0.0059, 0.0175, 0.0563, 0.153, 0.367, 0.474, 0.801, 1.15, 1.28, 1.34}};     // sphere
+  const double* C = kC[int(geometry)];
+  double c = C[10];
+  if (biot <= kBi[0]) {
+    c = C[0] * biot / kBi[0];
+  } else if (biot < kBi[10]) {
+    int j = 0;
+    while (biot > kBi[j + 1]) ++j;
+    const double f = std::log(biot / kBi[j]) / std::log(kBi[j + 1] / kBi[j]);
+    c = C[j] * std::pow(C[j + 1] / C[j], f);
+  }
+  const double n = std::ceil(std::sqrt(c / (0.85 * accuracy)) - 1e-9);
+  return int(std::min(100000.0, std::max(2.0, n)));
+}
+
+double biot_lumped_for_accuracy(double accuracy) { return 2.5 * accuracy; }
+
 void SolverSettings::validate() const {
   if (cells < 1 || cells > 100000)
     throw std::invalid_argument("cells = " + std::to_string(cells) + " out of range; allowed: 1 ... 100000");

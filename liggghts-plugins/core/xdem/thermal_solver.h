@@ -51,6 +51,21 @@ struct SolverSettings {
   void validate() const;     // throws std::invalid_argument naming the key
 };
 
+// The grid for a stated accuracy (inert particles; doc/fix_xdem_conversion.md "Accuracy").
+// accuracy: largest error of the centre, mean and surface temperature as a fraction of the
+// temperature span |T0 - T_inf|, for Fourier numbers >= 0.02 after a step change of the
+// surroundings (the hardest case for the grid: steeper changes only shorten that start).
+// The scheme is second order on equal shells, error ~ C(Bi) / N^2; C(Bi) is the measured
+// worst case over Fo >= 0.02 of this scheme against the exact series (scripts/
+// bench_work_precision.py --grid-study), tabulated per geometry: N = the smallest count
+// with C(Bi) / N^2 <= 0.85 accuracy (0.85: room for the time error), at least 2.
+int cells_for_accuracy(Geometry geometry, double accuracy, double biot);
+// Biot number below which a lumped (isothermal) particle stays within accuracy: the
+// quasi-steady internal profile differs from the mean by Bi theta / 3 at most (slab surface).
+double biot_lumped_for_accuracy(double accuracy);
+constexpr double kDefaultAccuracy = 1e-3;
+constexpr double kDefaultBiotMax = 100.0;  // Biot bound of the automatic grid when none is known
+
 // Pore gas model of converting particles (eq. 1-4, 13, 15; doc/mechanism.md "Pore gas").
 //  off:          released gas leaves at once, no gas-phase reactions in the pores;
 //  quasi_steady: gas flows straight out (plug flow, no storage, no diffusion), gas-phase
