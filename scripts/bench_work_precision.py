@@ -23,6 +23,18 @@ the cheapest run reaching max(centre, mean) error <= 1e-3 for sphere, Bi = 1 (el
 first geometry/Biot of the sweep): TR-BDF2 adaptive, backward Euler (fixed or adaptive,
 whichever is cheaper), and their CPU-time ratio measured in the same run (robust to load).
 
+Old vs new default (same run): every geometry at Bi = 0.01 ... 100, to Fo = 1, the old
+default (10 equal shells, lumped below Bi = 0.1: `cells 10`, which keeps exactly that) and
+the new one (no `cells`: the grid for `accuracy` 1e-3 at the particle's Biot number); the
+largest error of centre, mean and surface temperature over Fo >= 0.02 and the CPU time.
+The RESULT line adds default_worst_err_old/new, default_cpu_old_s/new_s and their ratio.
+
+--grid-study (no binary, a few seconds): the spatial error of the scheme alone (the
+semi-discrete equations solved exactly by eigenvectors, no time error) against the series,
+for equal shells, shells graded toward the surface (r_j = 1 - sinh(b (1 - j/N)) / sinh b,
+and geometric widths q^j) and a quadratic surface closure; and the table C(Bi) = max_N N^2
+err of core/xdem/thermal_solver.cpp (cells_for_accuracy).
+
 Run with Debian's interpreter (numpy/scipy/matplotlib):
     /usr/bin/python3 scripts/bench_work_precision.py [--quick] [--out PNG]
 Binary: $XDEM_BUILD/bin/xdem-particle or <repo>/build/bin/xdem-particle.
@@ -63,6 +75,7 @@ def parse_args(argv):
     ap.add_argument("--schemes", default="trbdf2,euler", help="comma list of trbdf2,euler")
     ap.add_argument("--repeat", type=int, default=5, help="runs per point; CPU time = minimum (default 5)")
     ap.add_argument("--quick", action="store_true", help="small sweep (a few seconds)")
+    ap.add_argument("--grid-study", action="store_true", help="semi-discrete grid study only (no binary)")
     ap.add_argument("--jobs", type=int, default=None, help="parallel runs (default: CPUs, at most 4)")
     a = ap.parse_args(argv)
     if a.quick:
@@ -239,15 +252,150 @@ def plot(path, runs):
     plt.close(fig)
 
 
+# ---- the grid study: spatial error of the semi-discrete scheme (no time error) -------------
+STUDY_FO = np.concatenate([np.linspace(0.02, 0.1, 17), np.linspace(0.12, 1, 23), np.linspace(1.1, 3, 10)])
+
+
+def semi_discrete(geometry, Bi, faces, quadratic_closure=False):
+    """Centre, mean, surface theta(Fo) of the finite-volume equations of the core
+    (cell-centred shells with faces `faces` in r/R, conductances between midpoints, the
+    surface eliminated over the outer half cell) solved exactly: theta(Fo) = exp(-V^-1 K Fo) 1."""
+    n = A.SHAPE_INDEX[geometry]
+    f = np.asarray(faces, dtype=float)
+    N = len(f) - 1
+    c = 0.5 * (f[:-1] + f[1:])
+    V = (f[1:] ** (n + 1) - f[:-1] ** (n + 1)) / (n + 1)
+    Af = f ** n
+    K = np.zeros((N, N))
+    for j in range(1, N):
+        k = Af[j] / (c[j] - c[j - 1])
+        K[j - 1, j - 1] += k
+        K[j, j] += k
+        K[j - 1, j] -= k
+        K[j, j - 1] -= k
+    if quadratic_closure and N >= 2:   # dT/dr(1) from a parabola through c[N-2], c[N-1], 1
+        x0, x1 = c[N - 2], c[N - 1]
+        d0, d1 = (1 - x1) / ((x0 - x1) * (x0 - 1)), (1 - x0) / ((x1 - x0) * (x1 - 1))
+        d2 = (2 - x0 - x1) / ((1 - x0) * (1 - x1))
+        s = Af[N] * Bi / (d2 + Bi)
+        K[N - 1, N - 1] -= s * d1
+        K[N - 1, N - 2] -= s * d0
+        surface = lambda th: -(d1 * th[-1] + d0 * th[-2]) / (d2 + Bi)  # noqa: E731
+    else:
+        KN, S = Af[N] / (f[N] - c[N - 1]), Af[N] * Bi
+        K[N - 1, N - 1] += KN * S / (KN + S)
+        surface = lambda th: KN * th[-1] / (KN + S)  # noqa: E731
+    w, Q = np.linalg.eig(K / V[:, None])
+    a = np.linalg.solve(Q, np.ones(N))
+    th = np.real(Q @ (a[:, None] * np.exp(-np.outer(w, STUDY_FO))))
+    centre = (th[0] * c[1] ** 2 - th[1] * c[0] ** 2) / (c[1] ** 2 - c[0] ** 2) if N > 1 else th[0]
+    return centre, (V @ th) / V.sum(), surface(th)
+
+
+def study_error(geometry, Bi, faces, quadratic_closure=False):
+    got = semi_discrete(geometry, Bi, faces, quadratic_closure)
+    exact = (A.theta_center(geometry, Bi, STUDY_FO), A.theta_mean(geometry, Bi, STUDY_FO),
+             A.theta_surface(geometry, Bi, STUDY_FO))
+    return max(float(np.max(np.abs(g - e))) for g, e in zip(got, exact))
+
+
+def grid_study():
+    uniform = lambda N: np.arange(N + 1) / N  # noqa: E731
+    sinh = lambda N, b: 1 - np.sinh(b * (1 - np.arange(N + 1) / N)) / np.sinh(b)  # noqa: E731
+
+    def geometric(N, q):
+        f = np.concatenate([[0.0], np.cumsum(q ** np.arange(N))])
+        return f / f[-1]
+    biots = (0.01, 0.1, 0.3, 1, 3, 10, 27, 100)
+    grids = [("equal", N, uniform(N), False) for N in (10, 20, 28, 32, 40)]
+    grids += [("sinh b=%g" % b, 10, sinh(10, b), False) for b in (1, 2, 3)]
+    grids += [("geometric q=%g" % q, N, geometric(N, q), False) for N, q in ((10, 0.9), (16, 0.93), (16, 0.9))]
+    grids += [("equal+quadratic closure", N, uniform(N), True) for N in (10, 20, 32)]
+    print("GRID STUDY: worst max_{Fo in [0.02, 3]} |theta - theta_exact| over slab/cylinder/sphere, "
+          "Bi in %s" % (biots,))
+    worst_equal = {}
+    for name, N, f, quad in grids:
+        worst, where = 0.0, None
+        for g in A.GEOMETRIES:
+            for Bi in biots:
+                e = study_error(g, Bi, f, quad)
+                if e > worst:
+                    worst, where = e, (g, Bi)
+        if name == "equal":
+            worst_equal[N] = worst
+        print("  %-26s N=%-3d worst %.2e at %s Bi=%g" % (name, N, worst, where[0], where[1]))
+    table_bi = (0.003, 0.01, 0.03, 0.1, 0.3, 1, 3, 10, 30, 100, 1000)
+    print("C(Bi) = max over N in 2..40 of N^2 x worst error (cells_for_accuracy; the slab is then made "
+          "non-decreasing in Bi):")
+    print("  Bi       " + " ".join("%8g" % b for b in table_bi))
+    for g in A.GEOMETRIES:
+        row = [max(study_error(g, Bi, uniform(N)) * N * N for N in (2, 3, 4, 6, 8, 10, 14, 20, 28, 40))
+               for Bi in table_bi]
+        print("  %-8s " % g + " ".join("%8.3g" % x for x in row))
+    return worst_equal
+
+
+# ---- old vs new default -------------------------------------------------------------------
+DEFAULT_BIOTS = (0.01, 0.1, 0.3, 1.0, 5.0, 27.0, 100.0)
+
+
+def default_runs():
+    runs = []
+    for g in A.GEOMETRIES:
+        for Bi in DEFAULT_BIOTS:
+            p = A.Case(g, Bi)
+            for which, cells in (("old", 10), ("new", None)):
+                runs.append(dict(geometry=g, Bi=Bi, which=which,
+                                 case=U.conduction_case(g, Bi, props=p, cells=cells, solver=False,
+                                                        end_time=p.time_scale, output_interval=p.time_scale / 100)))
+    return runs
+
+
+def evaluate_default(run, res_list):
+    p = A.Case(run["geometry"], run["Bi"])
+    r = res_list[0]
+    t = r["time"]
+    sel = p.fourier(t) >= 0.02 * (1 - 1e-9)
+    span = abs(p.T0 - p.T_inf)
+    run["err"] = max(float(np.max(np.abs(r[k][sel] - f(t[sel])))) / span
+                     for k, f in (("T_center", p.center), ("T_mean", p.mean), ("T_surface", p.surface)))
+    run["cells"] = int(r.summary["cells"])
+    run["lumped"] = int(r["lumped"][-1])
+    run["steps"] = int(r.summary["steps"])
+    run["cpu_s"] = float(min(x.summary["cpu_time_s"] for x in res_list))
+
+
+def print_defaults(runs):
+    print("\nOLD vs NEW default (old: 10 equal shells, lumped below Bi = 0.1; new: grid for accuracy 1e-3)")
+    print("%-8s %6s | %5s %6s %9s %9s | %5s %6s %9s %9s" % ("geometry", "Bi", "N old", "lumped", "err old",
+                                                            "cpu old", "N new", "lumped", "err new", "cpu new"))
+    by = {(r["geometry"], r["Bi"], r["which"]): r for r in runs}
+    for g in A.GEOMETRIES:
+        for Bi in DEFAULT_BIOTS:
+            o, n = by[(g, Bi, "old")], by[(g, Bi, "new")]
+            print("%-8s %6g | %5d %6d %9.2e %9.2e | %5d %6d %9.2e %9.2e" % (
+                g, Bi, o["cells"], o["lumped"], o["err"], o["cpu_s"], n["cells"], n["lumped"], n["err"], n["cpu_s"]))
+    old = [r for r in runs if r["which"] == "old"]
+    new = [r for r in runs if r["which"] == "new"]
+    cpu_old, cpu_new = sum(r["cpu_s"] for r in old), sum(r["cpu_s"] for r in new)
+    return [("default_worst_err_old", max(r["err"] for r in old)), ("default_worst_err_new", max(r["err"] for r in new)),
+            ("default_cpu_old_s", cpu_old), ("default_cpu_new_s", cpu_new), ("default_new_over_old", cpu_new / cpu_old)]
+
+
 def main(argv=None):
     a = parse_args(sys.argv[1:] if argv is None else argv)
+    if a.grid_study:
+        worst = grid_study()
+        print_result("grid_study", [("worst_err_equal_n%d" % N, e) for N, e in sorted(worst.items())])
+        return 0
     exe = U.binary("xdem-particle")
     if not os.path.isfile(exe):
         print("error: %s not found (build it, or set XDEM_BUILD)" % exe, file=sys.stderr)
         return 2
     runs = make_runs(a)
+    druns = default_runs()
     t0 = time.time()
-    cases = [r["case"] for r in runs for _ in range(a.repeat)]
+    cases = [r["case"] for r in runs + druns for _ in range(a.repeat)]
     try:
         results = U.run_many(cases)
     except U.RunError as e:
@@ -255,16 +403,20 @@ def main(argv=None):
         return 1
     for i, run in enumerate(runs):
         evaluate(run, results[i * a.repeat:(i + 1) * a.repeat])
+    for j, run in enumerate(druns):
+        i = len(runs) + j
+        evaluate_default(run, results[i * a.repeat:(i + 1) * a.repeat])
     wall = time.time() - t0
     print_table(runs)
     print_summary(runs)
+    default_figures = print_defaults(druns)
     nondet = [r for r in runs if not r["deterministic"]]
     if nondet:
         print("\nWARNING: %d runs gave different results on repetition" % len(nondet))
     write_csv(a.csv, runs)
     plot(a.out, runs)
     print("\n%d runs (x%d repeats) in %.1f s wall; wrote %s and %s" % (len(runs), a.repeat, wall, a.out, a.csv))
-    print_result("work_precision", headline(runs))
+    print_result("work_precision", headline(runs) + default_figures)
     return 0
 
 

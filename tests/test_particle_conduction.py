@@ -14,7 +14,8 @@ do not resolve: every discretisation is pre-asymptotic there) of
 Measured (build of the first solver version): spatial orders 1.96-2.03 on
 16 -> 32 cells for all of T_center, T_mean, T_surface; temporal orders
 0.97-1.01 (euler) and 2.00-2.01 (trbdf2) on the finest pair; default settings
-max error 5.6e-3 (sphere, Bi = 100, centre); energy imbalance <= 4e-14.
+(cells from accuracy 1e-3) max error 5.4e-4 (cylinder, Bi = 10, mean; 5.6e-3 with the
+former 10 cells); energy imbalance <= 4e-14.
 
 Printed numbers (orders, errors) are the measured results to quote; set
 XDEM_TEST_QUIET=1 to silence them.
@@ -290,20 +291,12 @@ class ParticleConvergenceTest(unittest.TestCase):
         U.report("\n".join(lines))
 
     # (c) default settings -----------------------------------------------------
-    # Bound 1e-2 of |T0 - T_inf|, from the measured orders: the default grid
-    # has N = 10 cells and the spatial error is second order, e_x(N) ~ C/N^2;
-    # the largest N = 8 error in the SPATIAL table is 8.5e-3 (sphere, Bi = 100,
-    # centre), so e_x(10) ~ (8/10)^2 8.5e-3 = 5.4e-3.  The adaptive steps are
-    # at most the output interval (1 s here: 100-120 steps are taken); the
-    # TEMPORAL table gives a TR-BDF2 error <= 1.2e-3 at dt = 1 s (largest:
-    # sphere, Bi = 100, centre), and the tolerance (0.01 K = 1e-4 per step)
-    # only makes it smaller.  Sum ~6.6e-3 < 1e-2; a default worse than 1 %
-    # would also be useless as an engineering default.  At Bi = 0.1 =
-    # biot_lumped (the threshold itself) the program may lump; the
-    # lumped-model error bound (analytic_conduction.lumped_error_bounds,
-    # <= 0.041 at Bi = 0.1) plus a 5e-3 time-error allowance then applies
-    # instead, and the mode is reported.
-    DEFAULT_BOUND = 1e-2
+    # The default grid (no `cells`) is chosen for accuracy 1e-3 of |T0 - T_inf| at the
+    # particle's Biot number (core: cells_for_accuracy, from the semi-discrete error of the
+    # scheme; tests/test_particle_accuracy.py covers Bi = 0.01-100 at Fo >= 0.02).  Here the
+    # bound is that 1e-3 itself, at Fo in [0.05, 1]; no particle is lumped (all Bi here are
+    # far above 2.5 x accuracy).
+    DEFAULT_BOUND = 1e-3
 
     def test_c_default_settings(self):
         jobs, keys = [], []
@@ -313,24 +306,20 @@ class ParticleConvergenceTest(unittest.TestCase):
                 jobs.append(U.conduction_case(g, Bi, props=p, solver=False, end_time=end_time(p), output_interval=1.0))
                 keys.append((g, Bi))
         res = dict(zip(keys, U.run_many(jobs)))
-        lines = ["", "DEFAULT settings (no solver block, default cells, adaptive TR-BDF2): max normalised error, "
+        lines = ["", "DEFAULT settings (no solver block, cells from accuracy, adaptive TR-BDF2): max normalised error, "
                  "Fo in [%g, 1]" % FO_MIN,
-                 "%-9s %6s %10s %10s %10s %7s %6s %10s" % ("geometry", "Bi", "T_center", "T_mean", "T_surface",
-                                                          "steps", "lumped", "cpu_s")]
+                 "%-9s %6s %5s %10s %10s %10s %7s %6s %10s" % ("geometry", "Bi", "cells", "T_center", "T_mean",
+                                                              "T_surface", "steps", "lumped", "cpu_s")]
         for (g, Bi), r in res.items():
             p = props(g, Bi)
             e = errors_vs_exact(p, r)
             lumped = int(r["lumped"].max())
-            lines.append("%-9s %6g %10.3e %10.3e %10.3e %7d %6d %10.2e" % (
-                g, Bi, e["T_center"], e["T_mean"], e["T_surface"], r.summary["steps"], lumped,
+            lines.append("%-9s %6g %5d %10.3e %10.3e %10.3e %7d %6d %10.2e" % (
+                g, Bi, r.summary["cells"], e["T_center"], e["T_mean"], e["T_surface"], r.summary["steps"], lumped,
                 r.summary["cpu_time_s"]))
             with self.subTest(geometry=g, Bi=Bi):
-                self.assertEqual(r.summary.get("cells", 10), 10)
-                bound = self.DEFAULT_BOUND
-                if lumped:
-                    self.assertLessEqual(Bi, 0.1 * (1 + 1e-9), "lumped although Bi > biot_lumped")
-                    bound = max(A.lumped_error_bounds(g, Bi).values()) + 5e-3
-                self.assertLess(max(e.values()), bound, "default-settings error %s" % e)
+                self.assertEqual(lumped, 0)
+                self.assertLess(max(e.values()), self.DEFAULT_BOUND, "default-settings error %s" % e)
         U.report("\n".join(lines))
 
 

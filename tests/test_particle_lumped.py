@@ -2,11 +2,12 @@
 """Lumped (isothermal) particle model: theta = exp(-(n+1) Bi Fo).
 
 * the error the lumped model makes against the exact series at small Bi
-  (this is the error the automatic threshold biot_lumped = 0.1 accepts);
+  (the error the threshold biot_lumped = 0.1 of explicit cells accepts; the automatic
+  grid lumps only below 2.5 x accuracy);
 * xdem-particle with lumped "always" reproduces the lumped ODE solution to
   its time-integration accuracy;
 * the resolved model (lumped "never") tends to the lumped one as Bi -> 0;
-* automatic mode switches at biot_lumped.
+* automatic mode switches at biot_lumped (default 2.5e-3 without cells, 0.1 with).
 """
 import math
 import unittest
@@ -177,29 +178,30 @@ class ParticleLumpedTest(unittest.TestCase):
         U.report("\n".join(lines))
 
     def test_automatic_switch(self):
-        # Spec: automatic when Bi = h R / k < biot_lumped (default 0.1).
-        # Values well away from the threshold (factor >= 2), so rounding of Bi
-        # cannot decide.
+        # Spec: automatic when Bi = h R / k < biot_lumped; its default is 2.5 x accuracy
+        # (= 2.5e-3) with the automatic grid and 0.1 with explicit cells.  Values well away
+        # from the threshold (factor >= 2), so rounding of Bi cannot decide.
         cases = []
         for g in GEOMETRIES:
-            for Bi, bl, expect in ((0.05, None, 1), (0.2, None, 0), (0.5, 1.0, 1), (0.05, 0.01, 0)):
+            for Bi, bl, cells, expect in ((0.001, None, None, 1), (0.05, None, None, 0), (0.05, None, 10, 1),
+                                          (0.2, None, 10, 0), (0.5, 1.0, None, 1), (0.05, 0.01, 10, 0)):
                 p = A.Case(g, Bi)
-                c = U.conduction_case(g, Bi, props=p, end_time=100.0, output_interval=10.0, lumped="auto")
+                c = U.conduction_case(g, Bi, props=p, cells=cells, end_time=100.0, output_interval=10.0,
+                                      lumped="auto")
                 if bl is not None:
                     c["solver"]["biot_lumped"] = bl
-                cases.append(((g, Bi, bl, expect), c))
+                cases.append(((g, Bi, bl, cells, expect), c))
         res = U.run_many([c for _, c in cases])
-        for ((g, Bi, bl, expect), c), r in zip(cases, res):
-            with self.subTest(geometry=g, Bi=Bi, biot_lumped=bl):
+        for ((g, Bi, bl, cells, expect), c), r in zip(cases, res):
+            with self.subTest(geometry=g, Bi=Bi, biot_lumped=bl, cells=cells):
                 self.assertTrue(np.all(r["lumped"] == expect), r["lumped"])
                 if "biot" in r.data:   # optional column: the Bi used for the decision
                     np.testing.assert_allclose(r["biot"], Bi, rtol=1e-5)
         # no solver block at all: default mode is automatic
-        p = A.Case("sphere", 0.05)
-        r = U.run_particle(U.conduction_case("sphere", 0.05, props=p, end_time=100.0, output_interval=10.0,
+        p = A.Case("sphere", 0.001)
+        r = U.run_particle(U.conduction_case("sphere", 0.001, props=p, end_time=100.0, output_interval=10.0,
                                              solver=False))
         self.assertTrue(np.all(r["lumped"] == 1))
-
 
 if __name__ == "__main__":
     unittest.main()

@@ -78,7 +78,7 @@ int cells_for_accuracy(Geometry geometry, double accuracy, double biot) {
   // slab's 0.32 at Bi = 10 raised to 0.535), constant beyond Bi = 1000, ~ Bi below 0.003.
   static const double kBi[] = {0.003, 0.01, 0.03, 0.1, 0.3, 1, 3, 10, 30, 100, 1000};
   static const double kC[3][11] = {
-      {0.00168, 0.00558, 0.0166, 0.0536, 0.147, 0.368, 0.535, 0.535, 0.535, 0.576, 0.607},  // slab
+      {0.00168, 0.00558, 0.0166, 0.0536, 0.147, 0.368, 0.535, 0.535, 0.535, 0.576, 0.603},  // slab
       {0.00172, 0.0057, 0.0169, 0.0546, 0.149, 0.365, 0.501, 0.577, 0.875, 0.982, 1.04},    // cylinder
       {0.00178, 0.0059, 0.0175, 0.0563, 0.153, 0.367, 0.474, 0.801, 1.15, 1.28, 1.34}};     // sphere
   const double* C = kC[int(geometry)];
