@@ -78,6 +78,10 @@ class ShortRuns(unittest.TestCase):
         self.assertIsNotNone(m, p.stdout[-2000:])
         self.assertLess(abs(float(m.group(1)) / tr - 1), 1e-2)
         self.assertEqual(m.group(2), f["cells_trbdf2_adaptive"])
+        # old vs new default of the same run: the ratio is the quotient of the printed sums
+        self.assertLess(abs(float(f["default_new_over_old"]) * float(f["default_cpu_old_s"])
+                            / float(f["default_cpu_new_s"]) - 1), 1e-2)
+        self.assertLessEqual(float(f["default_worst_err_new"]), 1e-3)
 
     def test_batch_bench(self):
         exe = U.require("xdem-batch-bench")
