@@ -223,5 +223,42 @@ class LiggghtsConversionBadInput(unittest.TestCase):
         self.assertEqual(rc, 0, out)
 
 
+@tu.requires("liggghts-xdem", "xdem-particle")
+class LiggghtsAutomaticGrid(unittest.TestCase):
+    """Without `cells` the fix holds the grid for `accuracy` at the Biot bound `biot_max`
+    (default 100), the same core rule as xdem-particle (compared with solver.biot_max);
+    converting particles keep 10 shells; `accuracy`/`biot_max` exclude `cells`."""
+    BASE, GOOD = LiggghtsConversionBadInput.BASE, LiggghtsConversionBadInput.GOOD
+    run_fix = LiggghtsConversionBadInput.run_fix
+    check_error = LiggghtsConversionBadInput.check_error
+
+    def fix_cells(self, args):
+        rc, out = self.run_fix(self.GOOD + args)
+        self.assertEqual(rc, 0, out)
+        line = [l for l in out.splitlines() if l.startswith("fix xdem/conversion:") and " cells," in l]
+        self.assertTrue(line, out)
+        return int(line[0].split(":")[1].split()[0])
+
+    def particle_cells(self, solver):
+        c = {"geometry": "sphere", "radius": 0.01, "initial_temperature": 300, "end_time": 1.0,
+             "material": {"density": 1000, "specific_heat": 500, "conductivity": 2},
+             "ambient": {"temperature": 800, "heat_transfer_coefficient": 10}, "solver": solver}
+        return tu.run_particle(c).summary["cells"]
+
+    def test_same_rule_as_xdem_particle(self):
+        for extra, solver in (("", {"biot_max": 100}), (" biot_max 1", {"biot_max": 1}),
+                              (" accuracy 0.004 biot_max 10", {"accuracy": 0.004, "biot_max": 10})):
+            with self.subTest(extra=extra):
+                self.assertEqual(self.fix_cells(extra), self.particle_cells(solver))
+        self.assertEqual(self.fix_cells(" cells 10"), 10)
+        self.assertEqual(self.fix_cells(" density 750 mechanism gronli"), 10)
+
+    def test_refusals(self):
+        self.check_error(self.GOOD + " cells 10 accuracy 1e-3", "accuracy", "cells")
+        self.check_error(self.GOOD + " cells 10 biot_max 5", "biot_max", "cells")
+        self.check_error(self.GOOD + " accuracy 0", "accuracy")
+        self.check_error(self.GOOD + " accuracy 1e-8", "accuracy", "1000")
+
+
 if __name__ == "__main__":
     unittest.main()
