@@ -594,7 +594,9 @@ void FixXdemConversion::restart(char* raw) {
     buf += 2 + int(buf[1]);
   }
   if (int(buf[0]) != cells_)
-    error->all(FLERR, "fix xdem/conversion: restart file has a different number of cells than 'cells'");
+    error->all(FLERR, ("fix xdem/conversion: restart file has " + std::to_string(int(buf[0])) + " cells, this fix " +
+                       std::to_string(cells_) + " (from 'cells', or 'accuracy' and 'biot_max'); define the grid as in "
+                       "the run that wrote it").c_str());
   last_update_step_ = bigint(buf[1]);
   restarted_ = true;
   // Cumulative totals continue on rank 0 (only their sum is meaningful).

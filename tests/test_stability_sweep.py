@@ -1,0 +1,66 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
+"""Reduced randomized stability sweep of the particle core (scripts/bench_stability_sweep.py,
+seeds 1 ... REDUCED, fixed): Bi 1e-3 ... 1e3, steps up to 1e4 s, stiff Arrhenius kinetics
+(Ea up to 250 kJ/mol, k(1500 K) up to 1e6 1/s), moisture up to 90 %, radiation up to
+2500 K, radii 1e-5 ... 0.1 m, every pore-gas model, shrinking.
+
+Asserted (the standards: never NaN, negative mass, crash or hang; balances closed):
+* no NaN/inf, no negative mass or radius, no crash or timeout;
+* mass balance within 1e-9 of the initial mass (measured 2e-13);
+* every refusal is the step-failure message naming the setting that helps (time_step);
+* with adaptive steps, cell/surface/mean temperatures stay within the initial, gas and
+  radiation temperatures up to the default step tolerance 0.01 K (measured 8e-5 K);
+* energy books within 1e-5 of the energy moved (measured 2.6e-6; the round-off drift of
+  the flux bookkeeping at equilibrium with steps far above the particle's time constant,
+  reported in scripts/bench_stability_sweep.py).
+Not asserted, printed (findings): TR-BDF2 with fixed steps far above the diffusion time
+overshoots the bounds (up to 4.3 K under 2400 K radiation); the extrapolated centre
+temperature dips by up to (T1 - T0)/8 before the front arrives (1.2 K with 2 cells).
+"""
+import os
+import sys
+import unittest
+
+import xdem_testutil as U
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "scripts"))
+import bench_stability_sweep as S  # noqa: E402
+
+
+@U.requires("xdem-particle")
+class ReducedStabilitySweep(unittest.TestCase):
+
+    @classmethod
+    def setUpClass(cls):
+        cls.rows, cls.wall = S.run_sweep(range(1, S.REDUCED + 1))
+        cls.tot = S.summarise(cls.rows)
+        print("\nreduced sweep, %d cases in %.1f s: %s" % (len(cls.rows), cls.wall,
+                                                            " ".join("%s=%s" % kv for kv in S.result_figures(cls.rows, cls.wall))))
+
+    def bad(self, key):
+        return [(info["seed"], c["message"]) for info, c, _ in self.rows if c[key]]
+
+    def test_no_nonfinite_negative_mass_or_crash(self):
+        for key in ("nonfinite", "negative_mass", "crash"):
+            self.assertEqual(self.bad(key), [], key)
+
+    def test_mass_balance(self):
+        self.assertEqual(self.bad("mass_balance"), [])
+        self.assertLess(self.tot["worst_mass_rel"], 1e-9)
+
+    def test_refusals_name_the_setting(self):
+        for seed, msg in self.bad("refused"):
+            self.assertIn("time_step", msg, "seed %d: %s" % (seed, msg))
+
+    def test_adaptive_temperatures_within_bounds(self):
+        self.assertLessEqual(self.tot["worst_t_excess_adaptive_k"], 0.01)
+
+    def test_energy_books(self):
+        self.assertLess(self.tot["worst_energy_rel"], 1e-5)
+
+    def test_within_a_minute(self):
+        self.assertLess(self.wall, 60.0)
+
+
+if __name__ == "__main__":
+    unittest.main()
