@@ -4,7 +4,7 @@
 
 Each case is drawn by numpy's Generator(PCG64(seed)) for seeds seed0 ... seed0 + count - 1:
 geometry slab/cylinder/sphere; radius 1e-5 ... 0.1 m (log-uniform); Biot number 1e-3 ... 1e3
-(h = Bi k / R); initial 250 ... 1000 K, gas 250 ... 1500 K; a third with emissivity up to 1
+(h = Bi k / R); initial 250 ... 1000 K (wet particles: up to 373.15 K), gas 250 ... 1500 K; a third with emissivity up to 1
 and black surroundings up to 2500 K (strong radiation); output intervals 1e-3 ... 1e4 s,
 adaptive steps or fixed steps of up to the whole interval (up to 1e4 s); cells default or
 1 ... 40; trbdf2 or euler; lumped auto/never.  Half the cases convert: a preset (gronli,
@@ -90,6 +90,8 @@ def draw_case(seed):
     T0, Tg = float(rng.uniform(250, 1000)), float(rng.uniform(250, 1500))
     interval = log_uniform(rng, 1e-3, 1e4)
     rows = int(rng.integers(2, 8))
+    if moisture > 0:  # liquid water above its boiling point is refused (particle_case.cpp)
+        T0 = float(rng.uniform(250, 373.15))
     case = {"geometry": g, "radius": R, "initial_temperature": T0,
             "material": {"density": rho, "specific_heat": cp, "conductivity": k},
             "ambient": {"temperature": Tg, "heat_transfer_coefficient": Bi * k / R},

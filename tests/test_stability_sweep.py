@@ -62,5 +62,32 @@ class ReducedStabilitySweep(unittest.TestCase):
         self.assertLess(self.wall, 60.0)
 
 
+@U.requires("xdem-particle")
+class SuperheatedLiquidRefused(unittest.TestCase):
+    """Found by the sweep (seed 1540 of 2000): a wet particle starting above the boiling point
+    (87 % moisture at 940 K in 737 K gas) rose 339 K above its initial temperature, the
+    liquid's superheat left in the solid.  Such a start is refused naming the keys; at the
+    boiling point the particle stays within its initial and gas temperatures."""
+
+    def case(self, T0):
+        return {"geometry": "slab", "radius": 2.64e-4, "initial_temperature": T0,
+                "material": {"density": 66.8, "specific_heat": 2333.3, "conductivity": 0.1088, "porosity": 0.4934},
+                "ambient": {"temperature": 737.39, "heat_transfer_coefficient": 13768.2},
+                "end_time": 0.0056732, "output_interval": 0.0014183, "cells": 30,
+                "solver": {"scheme": "euler", "time_step": 2.8366e-4},
+                "conversion": {"mechanism": "drying", "moisture": 0.8692, "pore_gas": "resolved"}}
+
+    def test_refused_above_boiling(self):
+        r = U.run_particle(self.case(940.79), check=False)
+        self.assertEqual(r.returncode, 2, r.stderr)
+        for word in ("initial_temperature", "boiling", "conversion.moisture"):
+            self.assertIn(word, r.stderr)
+
+    def test_bounded_at_boiling(self):
+        r = U.run_particle(self.case(373.15))
+        for k in ("T_surface", "T_center", "T_mean"):
+            self.assertLessEqual(r[k].max(), 737.39 + 1e-6, k)
+
+
 if __name__ == "__main__":
     unittest.main()

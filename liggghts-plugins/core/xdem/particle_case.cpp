@@ -222,6 +222,17 @@ ThermalSolver ParticleCase::assemble(std::vector<double>& initial) const {
     if (!mech.drying().enabled()) throw KeyError(name("moisture") + " needs a mechanism with drying");
     initial[mech.condensed_index(mech.drying().liquid)] += moisture / (1.0 - moisture) * dry;
   }
+  // Liquid above its boiling point cannot be held: drying would book its latent heat at the
+  // boiling point and leave the liquid's superheat in the solid (found by the stability sweep:
+  // +339 K above the initial temperature with 87 % moisture at 940 K).
+  if (mech.drying().enabled()) {
+    const Drying& d = mech.drying();
+    if (initial[mech.condensed_index(d.liquid)] > 0.0 && initial_temperature > d.boiling_temperature)
+      throw KeyError(name("initial_temperature") + " = " + rounded(initial_temperature) + " K is above the boiling " +
+                     "temperature " + rounded(d.boiling_temperature) + " K of the liquid '" + sp[d.liquid].name +
+                     "' the particle starts with (" + name("moisture") + " or " + name("composition") +
+                     "): start at or below it, or without the liquid");
+  }
   // Volume fractions rho_i / intrinsic density_i of the condensed species must leave pores (>= 0).
   double eta = 0.0, total = 0.0;
   std::string parts;
