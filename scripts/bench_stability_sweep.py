@@ -32,7 +32,7 @@ The RESULT line:
     RESULT stability_sweep cases=... nonfinite=... negative_mass=... t_bound=... t_center=...
            energy_balance=... mass_balance=... crash=... refused=... worst_energy_rel=...
            worst_mass_rel=... worst_t_excess_adaptive_k=... worst_t_excess_fixed_k=...
-           worst_t_center_excess_k=... wall_s=...
+           worst_t_excess_fixed_euler_k=... worst_t_center_excess_k=... wall_s=...
 
 Run with Debian's interpreter:
     /usr/bin/python3 scripts/bench_stability_sweep.py [--count 1000] [--seed 1] [--reduced]
@@ -241,6 +241,7 @@ def summarise(rows):
     worst = lambda rs, k: max([0.0] + [r[1][k] for r in rs if np.isfinite(r[1][k])])  # noqa: E731
     tot["worst_t_excess_adaptive_k"] = worst(adaptive, "t_excess")
     tot["worst_t_excess_fixed_k"] = worst(fixed, "t_excess")
+    tot["worst_t_excess_fixed_euler_k"] = worst([r for r in fixed if r[2]["solver"]["scheme"] == "euler"], "t_excess")
     tot["worst_t_center_excess_k"] = worst(rows, "t_center_excess")
     return tot
 
@@ -249,7 +250,8 @@ def result_figures(rows, wall):
     tot = summarise(rows)
     return [("cases", len(rows))] + [(k, tot[k]) for k in COUNTS] + [
         (k, tot[k]) for k in ("worst_energy_rel", "worst_mass_rel", "worst_t_excess_adaptive_k",
-                              "worst_t_excess_fixed_k", "worst_t_center_excess_k")] + [("wall_s", round(wall, 1))]
+                              "worst_t_excess_fixed_k", "worst_t_excess_fixed_euler_k",
+                              "worst_t_center_excess_k")] + [("wall_s", round(wall, 1))]
 
 
 def main(argv=None):
@@ -276,8 +278,9 @@ def main(argv=None):
     print("worst energy imbalance %.2e of the energy moved, worst mass imbalance %.2e of the initial mass"
           % (tot["worst_energy_rel"], tot["worst_mass_rel"]))
     print("worst excess over the temperature bounds: cells/surface/mean %.3g K (adaptive steps), %.3g K (fixed "
-          "steps); extrapolated centre %.3g K" % (tot["worst_t_excess_adaptive_k"], tot["worst_t_excess_fixed_k"],
-                                                   tot["worst_t_center_excess_k"]))
+          "steps; backward Euler %.3g K); extrapolated centre %.3g K"
+          % (tot["worst_t_excess_adaptive_k"], tot["worst_t_excess_fixed_k"], tot["worst_t_excess_fixed_euler_k"],
+             tot["worst_t_center_excess_k"]))
     print_result("stability_sweep", result_figures(rows, wall))
     return 0
 

@@ -252,6 +252,7 @@ class LiggghtsAutomaticGrid(unittest.TestCase):
                 self.assertEqual(self.fix_cells(extra), self.particle_cells(solver))
         self.assertEqual(self.fix_cells(" cells 10"), 10)
         self.assertEqual(self.fix_cells(" density 750 mechanism gronli"), 10)
+        self.assertEqual(self.fix_cells(" lumped always"), 1)
 
     def test_refusals(self):
         self.check_error(self.GOOD + " cells 10 accuracy 1e-3", "accuracy", "cells")

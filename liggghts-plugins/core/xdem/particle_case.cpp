@@ -161,7 +161,8 @@ void ParticleCase::choose_grid(std::optional<double> case_biot) {
   // front crossing the whole radius, not by the conduction boundary layer (mechanism.md).
   if (!automatic_grid()) return;
   const double Bi = biot_max ? *biot_max : case_biot ? *case_biot : kDefaultBiotMax;
-  settings.cells = cells_for_accuracy(geometry, accuracy, Bi);
+  // Always lumped: nothing is resolved, one cell holds the particle.
+  settings.cells = settings.lumped == LumpedMode::always ? 1 : cells_for_accuracy(geometry, accuracy, Bi);
   if (!biot_lumped_given) settings.biot_lumped = biot_lumped_for_accuracy(accuracy);
 }
 

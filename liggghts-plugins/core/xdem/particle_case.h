@@ -45,7 +45,8 @@ struct ParticleCase {
   SolverSettings settings;
   // Grid: `cells` given = that many equal shells (and biot_lumped 0.1 unless given); else,
   // for inert particles, choose_grid() sets cells (and biot_lumped) for `accuracy` at the
-  // Biot bound biot_max (given), else the front end's estimate, else kDefaultBiotMax.
+  // Biot bound biot_max (given), else the front end's estimate, else kDefaultBiotMax;
+  // one cell with `lumped always`.
   bool cells_given = false, biot_lumped_given = false;
   double accuracy = kDefaultAccuracy;
   std::optional<double> biot_max;

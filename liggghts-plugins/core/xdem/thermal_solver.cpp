@@ -302,25 +302,34 @@ void ThermalSolver::stage_solve(Particle& p, double ch, const double* rhs, doubl
       w.m[i] = -ch * Kl;  // sub-diagonal, becomes the elimination multiplier
       w.c[i] = -ch * Kr;
       w.b[i] = cap + ch * (Kl + Kr);
-      w.d[i] = rhs[i] - Ei + cap * T[i] + ch * p.Pvol * w.vol[i] / p.vtot;
-      if (p.cell_sink) w.d[i] += ch * p.cell_sink[i];
+      // Delta form: the residual rhs - E(T) + ch F(T) with the face fluxes from temperature
+      // differences, solved for the change of T.  Solving for T itself rounds to ~eps T times
+      // the step's conductances: at equilibrium with steps far above the particle's time
+      // constant that fixed point sat ~1e-10 K off the gas while the books counted the film
+      // flux of the offset (energy books drifting to 2.6e-6, the stability sweep).
+      double F = p.Pvol * w.vol[i] / p.vtot;
+      if (i > 0) F += Kl * (T[i - 1] - T[i]);
+      if (i < nc - 1) F += Kr * (T[i + 1] - T[i]);
+      if (p.cell_sink) F += p.cell_sink[i];
+      w.d[i] = rhs[i] - Ei + ch * F;
     }
     w.b[nc - 1] += ch * c1;
-    w.d[nc - 1] += ch * c0;
+    w.d[nc - 1] += ch * (c0 - c1 * T[nc - 1]);
     // Thomas algorithm; the matrix is an M-matrix (diagonally dominant), no pivoting needed.
     for (int i = 1; i < nc; ++i) {
       w.m[i] /= w.b[i - 1];
       w.b[i] -= w.m[i] * w.c[i - 1];
       w.d[i] -= w.m[i] * w.d[i - 1];
     }
-    double Tnext = w.d[nc - 1] / w.b[nc - 1];
-    double maxdT = std::fabs(Tnext - T[nc - 1]);
-    T[nc - 1] = Tnext;
+    double dT = w.d[nc - 1] / w.b[nc - 1];
+    double maxdT = std::fabs(dT);
+    w.d[nc - 1] = dT;
     for (int i = nc - 2; i >= 0; --i) {
-      Tnext = (w.d[i] - w.c[i] * T[i + 1]) / w.b[i];
-      maxdT = std::max(maxdT, std::fabs(Tnext - T[i]));
-      T[i] = Tnext;
+      dT = (w.d[i] - w.c[i] * dT) / w.b[i];
+      maxdT = std::max(maxdT, std::fabs(dT));
+      w.d[i] = dT;
     }
+    for (int i = 0; i < nc; ++i) T[i] += w.d[i];
     const double Ts_new = p.lumped ? T[0] : (KN * T[nc - 1] + Q) / (KN + S);
     maxdT = std::max(maxdT, std::fabs(Ts_new - Ts));
     Ts = Ts_new;
