@@ -89,5 +89,38 @@ class SuperheatedLiquidRefused(unittest.TestCase):
             self.assertLessEqual(r[k].max(), 737.39 + 1e-6, k)
 
 
+@U.requires("xdem-particle")
+class EnergyBooksAtEquilibrium(unittest.TestCase):
+    """Found by the sweep (seeds 35 and 163): a particle at equilibrium with its gas under
+    steps ~1e6-1e7 x its time constant kept booking film heat every step (the implicit
+    solve for T itself sat ~2e-10 K off the gas: eps x the step's conductances), so the
+    books drifted to 6.1e-7 and 2.6e-6 of the energy moved.  Solved in delta form they hold
+    to 5e-9 and 2.3e-8; bound 1e-7, and the drift over the last three output intervals (all at
+    equilibrium) below 1e-9 (was 4.6e-7 for seed 35)."""
+    CASES = (
+        {"geometry": "slab", "radius": 0.0006823107667264457, "initial_temperature": 931.244475591497,
+         "material": {"density": 954.925446766279, "specific_heat": 302.4084582697947,
+                      "conductivity": 34.629569416830975},
+         "ambient": {"temperature": 1263.1954457808583, "heat_transfer_coefficient": 26619.045999361588},
+         "end_time": 8563.33854119678, "output_interval": 2140.834635299195, "cells": 20,
+         "solver": {"scheme": "euler", "lumped": "never", "time_step": 267.60432941239935}},
+        {"geometry": "cylinder", "radius": 1.2857526530214171e-05, "initial_temperature": 312.2993642488572,
+         "material": {"density": 2139.568065175271, "specific_heat": 1658.2672783201315,
+                      "conductivity": 12.411259751831135},
+         "ambient": {"temperature": 884.431440983095, "heat_transfer_coefficient": 157563.07259924037},
+         "end_time": 9775.146377272118, "output_interval": 1629.1910628786864,
+         "solver": {"scheme": "euler", "lumped": "auto", "time_step": 135.7659219065572}})
+
+    def test_books_hold_at_equilibrium(self):
+        for c in self.CASES:
+            d = U.run_particle(c).data
+            books = d["energy"] - d["energy"][0] - (d["Q_convection"] + d["Q_radiation"] + d["Q_surface"]
+                                                    + d["Q_volume"])
+            moved = abs(d["Q_convection"][-1])
+            with self.subTest(geometry=c["geometry"]):
+                self.assertLess(abs(books).max() / moved, 1e-7, books)
+                self.assertLess(abs(books[-1] - books[-4]) / moved, 1e-9, books)
+
+
 if __name__ == "__main__":
     unittest.main()
