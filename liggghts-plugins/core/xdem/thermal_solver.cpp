@@ -68,6 +68,35 @@ const char* to_string(Geometry g) {
 
 const char* to_string(TimeScheme s) { return s == TimeScheme::euler ? "euler" : "trbdf2"; }
 
+int cells_for_accuracy(Geometry geometry, double accuracy, double biot) {
+  if (!(accuracy > 0.0) || !std::isfinite(accuracy))
+    throw std::invalid_argument("accuracy = " + fmt(accuracy) + " must be > 0");
+  if (!(biot >= 0.0) || std::isnan(biot)) throw std::invalid_argument("biot_max = " + fmt(biot) + " must be >= 0");
+  // C(Bi) = max over N = 2..40 and Fo in [0.02, 3] of N^2 x the largest error (centre, mean,
+  // surface) / span: the exact solution of the semi-discrete equations (eigenvectors, no time
+  // error) against the series of tests/analytic_conduction.py; made non-decreasing in Bi (the
+  // slab's 0.32 at Bi = 10 raised to 0.535), constant beyond Bi = 1000, ~ Bi below 0.003.
+  static const double kBi[] = {0.003, 0.01, 0.03, 0.1, 0.3, 1, 3, 10, 30, 100, 1000};
+  static const double kC[3][11] = {
+      {0.00168, 0.00558, 0.0166, 0.0536, 0.147, 0.368, 0.535, 0.535, 0.535, 0.576, 0.603},  // slab
+      {0.00172, 0.0057, 0.0169, 0.0546, 0.149, 0.365, 0.501, 0.577, 0.875, 0.982, 1.04},    // cylinder
+      {0.00178, 0.0059, 0.0175, 0.0563, 0.153, 0.367, 0.474, 0.801, 1.15, 1.28, 1.34}};     // sphere
+  const double* C = kC[int(geometry)];
+  double c = C[10];
+  if (biot <= kBi[0]) {
+    c = C[0] * biot / kBi[0];
+  } else if (biot < kBi[10]) {
+    int j = 0;
+    while (biot > kBi[j + 1]) ++j;
+    const double f = std::log(biot / kBi[j]) / std::log(kBi[j + 1] / kBi[j]);
+    c = C[j] * std::pow(C[j + 1] / C[j], f);
+  }
+  const double n = std::ceil(std::sqrt(c / (0.85 * accuracy)) - 1e-9);
+  return int(std::min(100000.0, std::max(2.0, n)));
+}
+
+double biot_lumped_for_accuracy(double accuracy) { return 2.5 * accuracy; }
+
 void SolverSettings::validate() const {
   if (cells < 1 || cells > 100000)
     throw std::invalid_argument("cells = " + std::to_string(cells) + " out of range; allowed: 1 ... 100000");
@@ -273,25 +302,34 @@ void ThermalSolver::stage_solve(Particle& p, double ch, const double* rhs, doubl
       w.m[i] = -ch * Kl;  // sub-diagonal, becomes the elimination multiplier
       w.c[i] = -ch * Kr;
       w.b[i] = cap + ch * (Kl + Kr);
-      w.d[i] = rhs[i] - Ei + cap * T[i] + ch * p.Pvol * w.vol[i] / p.vtot;
-      if (p.cell_sink) w.d[i] += ch * p.cell_sink[i];
+      // Delta form: the residual rhs - E(T) + ch F(T) with the face fluxes from temperature
+      // differences, solved for the change of T.  Solving for T itself rounds to ~eps T times
+      // the step's conductances: at equilibrium with steps far above the particle's time
+      // constant that fixed point sat ~1e-10 K off the gas while the books counted the film
+      // flux of the offset (energy books drifting to 2.6e-6, the stability sweep).
+      double F = p.Pvol * w.vol[i] / p.vtot;
+      if (i > 0) F += Kl * (T[i - 1] - T[i]);
+      if (i < nc - 1) F += Kr * (T[i + 1] - T[i]);
+      if (p.cell_sink) F += p.cell_sink[i];
+      w.d[i] = rhs[i] - Ei + ch * F;
     }
     w.b[nc - 1] += ch * c1;
-    w.d[nc - 1] += ch * c0;
+    w.d[nc - 1] += ch * (c0 - c1 * T[nc - 1]);
     // Thomas algorithm; the matrix is an M-matrix (diagonally dominant), no pivoting needed.
     for (int i = 1; i < nc; ++i) {
       w.m[i] /= w.b[i - 1];
       w.b[i] -= w.m[i] * w.c[i - 1];
       w.d[i] -= w.m[i] * w.d[i - 1];
     }
-    double Tnext = w.d[nc - 1] / w.b[nc - 1];
-    double maxdT = std::fabs(Tnext - T[nc - 1]);
-    T[nc - 1] = Tnext;
+    double dT = w.d[nc - 1] / w.b[nc - 1];
+    double maxdT = std::fabs(dT);
+    w.d[nc - 1] = dT;
     for (int i = nc - 2; i >= 0; --i) {
-      Tnext = (w.d[i] - w.c[i] * T[i + 1]) / w.b[i];
-      maxdT = std::max(maxdT, std::fabs(Tnext - T[i]));
-      T[i] = Tnext;
+      dT = (w.d[i] - w.c[i] * dT) / w.b[i];
+      maxdT = std::max(maxdT, std::fabs(dT));
+      w.d[i] = dT;
     }
+    for (int i = 0; i < nc; ++i) T[i] += w.d[i];
     const double Ts_new = p.lumped ? T[0] : (KN * T[nc - 1] + Q) / (KN + S);
     maxdT = std::max(maxdT, std::fabs(Ts_new - Ts));
     Ts = Ts_new;
