@@ -1,0 +1,118 @@
+#!/usr/bin/python3
+# SPDX-License-Identifier: GPL-3.0-or-later
+"""Writes the OpenFOAM case cfd/ of the coupled variant (GAS=cfd) of packed-bed-heating:
+xdemFoam on the box of the bed (params.lig: half_x, half_y, cfd_top; cells cfd_dx, cfd_dz),
+air entering at the bottom at T_in with the superficial velocity u_super, leaving at the
+top, adiabatic no-slip side walls, gas energy on (ideal-gas density, the constant
+properties of params.lig), one fluid step per `every` DEM steps.  See README.md.
+
+    ./setup_cfd.py [--cfd-ranks N]
+"""
+import argparse
+import os
+import re
+import shutil
+import sys
+
+CASE = os.path.dirname(os.path.abspath(__file__))
+ROOT = os.environ.get("XDEM_ROOT") or os.path.dirname(os.path.dirname(CASE))
+sys.path.insert(0, os.path.join(ROOT, "openfoam-coupling"))
+import foamcase  # noqa: E402  (the dictionary writer shared with the tests)
+
+
+def read_params(fname):
+    p = {}
+    for line in open(fname):
+        m = re.match(r"^variable\s+(\w+)\s+index\s+(\S+)", line)
+        if m:
+            p[m.group(1)] = float(m.group(2))
+    return p
+
+
+def cells(length, size, what):
+    n = int(round(length / size))
+    if n < 1 or abs(n * size - length) > 1e-9 * length:
+        sys.exit("setup_cfd.py: %s = %g m does not divide the length %g m" % (what, size, length))
+    return n
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--cfd-ranks", type=int, default=1)
+    a = ap.parse_args()
+    p = read_params(os.path.join(CASE, "params.lig"))
+    x0, y0, H = -p["half_x"], -p["half_y"], p["cfd_top"]
+    nx = cells(2 * p["half_x"], p["cfd_dx"], "cfd_dx")
+    ny = cells(2 * p["half_y"], p["cfd_dx"], "cfd_dx")
+    nz = cells(H, p["cfd_dz"], "cfd_dz")
+    dt_f = p["every"] * p["dt_heat"]
+    n_steps = int(round(p["t_heat"] / dt_f))
+    write_every = max(1, int(round(60.0 / dt_f)))          # fields every 60 s
+    cfd = os.path.join(CASE, "cfd")
+    if os.path.isdir(cfd):
+        shutil.rmtree(cfd)
+    X, Y = -x0, -y0
+    foamcase.write(cfd, "blockMeshDict", """
+convertToMeters 1;
+vertices
+(
+    (%(x0).17g %(y0).17g 0) (%(X).17g %(y0).17g 0) (%(X).17g %(Y).17g 0) (%(x0).17g %(Y).17g 0)
+    (%(x0).17g %(y0).17g %(H).17g) (%(X).17g %(y0).17g %(H).17g) (%(X).17g %(Y).17g %(H).17g) (%(x0).17g %(Y).17g %(H).17g)
+);
+blocks ( hex (0 1 2 3 4 5 6 7) (%(nx)d %(ny)d %(nz)d) simpleGrading (1 1 1) );
+edges ();
+boundary
+(
+    inlet  { type patch; faces ((0 3 2 1)); }
+    outlet { type patch; faces ((4 5 6 7)); }
+    walls  { type wall;  faces ((0 4 7 3) (1 2 6 5) (0 1 5 4) (3 7 6 2)); }
+);
+mergePatchPairs ();
+""" % dict(x0=x0, y0=y0, X=X, Y=Y, H=H, nx=nx, ny=ny, nz=nz))
+    # The gas enters through a distributor below the bed (voidage 1 at the inlet face):
+    # U there is the superficial velocity.
+    foamcase.write(cfd, "U", foamcase.field("U", "(0 0 %.17g)" % p["u_super"], [
+        ("inlet", "type fixedValue; value uniform (0 0 %.17g);" % p["u_super"]),
+        ("outlet", "type pressureInletOutletVelocity; value uniform (0 0 0);"),
+        ("walls", "type noSlip;")], align=True))
+    foamcase.write(cfd, "p", foamcase.field("p", "0", [
+        ("inlet", "type fixedFluxPressure; value uniform 0;"),
+        ("outlet", "type fixedValue; value uniform 0;"),
+        ("walls", "type fixedFluxPressure; value uniform 0;")], align=True))
+    foamcase.write(cfd, "voidage", foamcase.field("voidage", "1", [
+        ("inlet", "type fixedValue; value uniform 1;"), ("outlet", "type zeroGradient;"),
+        ("walls", "type zeroGradient;")], align=True))
+    foamcase.write(cfd, "T", foamcase.field("T", "%.17g" % p["T0"], [
+        ("inlet", "type fixedValue; value uniform %.17g;" % p["T_in"]),
+        ("outlet", "type inletOutlet; inletValue uniform %.17g; value uniform %.17g;" % (p["T0"], p["T0"])),
+        ("walls", "type zeroGradient;")], align=True))
+    foamcase.write(cfd, "g", foamcase.gravity("(0 0 -9.81)"))
+    foamcase.write(cfd, "transportProperties", """
+densityModel idealGas;   // rho = p0 molarMass / (R T), T from 0/T
+p0          %.17g;   // Pa
+molarMass   %.17g;   // kg/mol, air
+mu          %.17g;   // Pa s, air at 800 K (constant)
+energy      on;
+Cp          %.17g;   // J/(kg K), air at 800 K (constant)
+kappa       %.17g;   // W/(m K), air at 800 K (constant)
+""" % (p["p0"], p["molar_mass"], p["mu_g"], p["cp_g"], p["k_g"]))
+    foamcase.write(cfd, "couplingProperties", foamcase.coupling_properties(
+        120.0, voidage_model="divided", shells=3, points_per_shell=10, smoothing_length=p["smoothing"],
+        min_voidage=0.3, interpolation="cellPoint"))
+    foamcase.write(cfd, "controlDict", foamcase.control_dict(
+        (n_steps + 2) * dt_f, dt_f, write_every, write_precision=10, time_precision=8, write_compression="off",
+        functions=foamcase.functions([foamcase.patch_average("inletPressure", "inlet", compact=True)])))
+    foamcase.write(cfd, "fvSchemes", foamcase.FV_SCHEMES.replace(
+        "div(phi,U) Gauss limitedLinearV 1;", "div(phi,U) Gauss limitedLinearV 1; div(phi,T) Gauss linearUpwind grad(T);"))
+    # Fluid steps of 0.5 s are Courant numbers of ~60: Gauss-Seidel diverges on that momentum
+    # matrix (not diagonally dominant), a Krylov solver does not.
+    foamcase.write(cfd, "fvSolution", foamcase.fv_solution("1e-10", "1e-12", "1e-12", n_outer=1, n_correctors=2,
+                                                           t_tolerance="1e-14").replace(
+        "solver smoothSolver; smoother symGaussSeidel;", "solver PBiCGStab; preconditioner DILU;"))
+    foamcase.write(cfd, "decomposeParDict", foamcase.decompose_par_dict((a.cfd_ranks, 1, 1)))
+    print("setup_cfd.py: cfd/ with %d x %d x %d cells, fluid step %g s (%d steps), %d CFD rank(s)"
+          % (nx, ny, nz, dt_f, n_steps, a.cfd_ranks))
+
+
+if __name__ == "__main__":
+    main()
