@@ -3,7 +3,8 @@
 """Post-processing of the packed-bed-heating case (run by Allrun; needs numpy, matplotlib).
 
 Reads params.lig, log.heat (thermo), dump.probe (particles near the axis, every 1 s) and
-dump.bed (whole bed, every 20 s); writes
+dump.bed (whole bed, every 20 s) and, for the coupled variant (GAS=cfd), coupling.dat (fix
+xdem/couple per coupling step) and the gas fields and heat balance of cfd/; writes
   fig_histories.png  surface / centre / mean temperature of four particles at different heights
   fig_profiles.png   bed temperature (surface and centre, layer means) vs height at several times
   fig_energy.png     internal-energy change vs cumulative exchanged energy, and the residual
@@ -94,6 +95,62 @@ def read_dump(fname):
     return snaps
 
 
+def gas_column(d):
+    """Dump column of the gas temperature at the particle: the prescribed formula (v_Tg) or
+    xdemFoam's cells (fix xdem/couple, f_cpl[14])."""
+    return "f_cpl[14]" if "f_cpl[14]" in d else "v_Tg"
+
+
+def read_cfd_gas(p):
+    """{time: horizontal mean of the CFD gas temperature per cell layer (bottom to top)}
+    from cfd/<time>/T (blockMesh order: x fastest, then y, then z)."""
+    nx = int(round(2 * p["half_x"] / p["cfd_dx"]))
+    ny = int(round(2 * p["half_y"] / p["cfd_dx"]))
+    nz = int(round(p["cfd_top"] / p["cfd_dz"]))
+    out = {}
+    for name in os.listdir(path("cfd")):
+        try:
+            t = float(name)
+        except ValueError:
+            continue
+        f = os.path.join(path("cfd"), name, "T")
+        if not os.path.isfile(f):
+            continue
+        text = open(f).read()
+        i = text.index("internalField")
+        line = text[i:text.index("\n", i)]
+        if "nonuniform" not in line:
+            out[t] = np.full(nz, float(line.split("uniform")[1].split(";")[0]))
+            continue
+        body = text[i:].split("(", 1)[1].split(")", 1)[0]
+        out[t] = np.array(body.split(), dtype=float).reshape(nz, ny, nx).mean(axis=(1, 2))
+    return out, (np.arange(nz) + 0.5) * p["cfd_dz"]
+
+
+def coupled_heat(p, t_thermo):
+    """Heat the gas gave the bed, from coupling.dat (total W per coupling step, last column):
+    cumulative J at the thermo times (coupling step k's heat is applied over the fluid step
+    after it), and the gas-side checks from cfd/postProcessing/xdemCoupling/0/energy.dat:
+    largest difference of the gas and particle views of the heat (relative) and the largest
+    relative residual of the gas energy balance."""
+    M = np.loadtxt(path("coupling.dat"), ndmin=2)
+    dt_f = p["every"] * p["dt_heat"]
+    q = M[:, -1]
+    cum = np.concatenate([[0.0], np.cumsum(q) * dt_f])
+    k = np.clip(np.round(t_thermo / dt_f).astype(int), 0, len(q))
+    res = {"Q_gas_J": cum[k]}
+    E = np.loadtxt(os.path.join(path("cfd"), "postProcessing", "xdemCoupling", "0", "energy.dat"), ndmin=2)
+    n = min(len(E), len(q))
+    scale = max(float(np.abs(q[:n]).max()), 1e-300)
+    res["views"] = float(max(np.abs(E[:n, 6] - q[:n]).max(), np.abs(E[:n, 7] - q[:n]).max()) / scale)
+    res["gas_residual"] = float(np.abs(E[:n, 8]).max() / scale)
+    # gas: enthalpy change + net outflow = heat it gave (J over the run's applied steps)
+    K = len(k) and int(k[-1])
+    res["gas_enthalpy_change_J"] = float(E[K - 1, 3] - E[0, 2]) if K > 0 else 0.0
+    res["gas_net_outflow_J"] = float(np.sum(E[:K, 4] - E[:K, 5]) * dt_f)
+    return res
+
+
 def gas_temperature(p, z, t):
     """The prescribed profile of in.heat (keep the two in step)."""
     zf = p["u_front"] * t
@@ -139,6 +196,8 @@ def main():
     th = read_thermo(path("log.heat"))
     probe = read_dump(path("dump.probe"))
     bed = read_dump(path("dump.bed"))
+    coupled = gas_column(probe[0][1]) == "f_cpl[14]"
+    gcol = gas_column(probe[0][1])
     step0 = th["Step"][0]
     dt = p["dt_heat"]
     R = p["radius"]
@@ -173,7 +232,7 @@ def main():
         rows = []
         for _, d in probe:
             k = np.searchsorted(d["id"], pid)
-            rows.append([d["f_xc[1]"][k], d["f_xc[2]"][k], d["f_xc[3]"][k], d["v_Tg"][k], d["f_xc[4]"][k]])
+            rows.append([d["f_xc[1]"][k], d["f_xc[2]"][k], d["f_xc[3]"][k], d[gcol][k], d["f_xc[4]"][k]])
         hist[pid] = np.array(rows)
 
     fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(12, 4.8), gridspec_kw={"width_ratios": [1.6, 1]})
@@ -224,6 +283,8 @@ def main():
     edges = np.linspace(0.0, H, nb + 1)
     zc = 0.5 * (edges[1:] + edges[:-1])
     zfine = np.linspace(0.0, H, 300)
+    if coupled:
+        cfd_T, cfd_z = read_cfd_gas(p)
     fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(12.5, 5.5), sharey=True)
     colors = plt.cm.plasma(np.linspace(0.0, 0.85, len(want)))
     profile_rows = []
@@ -235,14 +296,20 @@ def main():
         Tc = np.array([d["f_xc[2]"][ib == j].mean() for j in range(nb)])
         for ax, T in ((ax1, Ts), (ax2, Tc)):
             ax.plot(T, 1e3 * zc, "o-", color=c, ms=3.5, lw=1.5, label="t = %.0f s" % tb[k])
-            ax.plot(gas_temperature(p, zfine, tb[k]), 1e3 * zfine, color=c, lw=0.8, ls=":")
+            if not coupled:
+                ax.plot(gas_temperature(p, zfine, tb[k]), 1e3 * zfine, color=c, lw=0.8, ls=":")
+                continue
+            tc = min(cfd_T, key=lambda x: abs(x - tb[k])) if cfd_T else None
+            if tc is not None and abs(tc - tb[k]) < 1e-6:
+                ax.plot(cfd_T[tc], 1e3 * cfd_z, color=c, lw=0.9, ls=":")
         profile_rows.append({"t_s": float(tb[k]), "z_m": zc.tolist(), "T_surface_K": Ts.tolist(),
                              "T_centre_K": Tc.tolist()})
     for ax, what in ((ax1, "surface temperature $T_R$"), (ax2, "centre temperature")):
         ax.set_xlabel("layer mean of the %s (K)" % what)
         ax.set_xlim(T0 - 20, Tin + 20)
         ax.grid(alpha=0.3)
-    ax2.plot([], [], color="k", lw=0.8, ls=":", label="gas $T_g(z, t)$ (prescribed)")
+    ax2.plot([], [], color="k", lw=0.8, ls=":",
+             label="gas $T_g$ (xdemFoam, layer mean)" if coupled else "gas $T_g(z, t)$ (prescribed)")
     ax1.set_ylabel("height z (mm)")
     ax1.set_ylim(0, 1e3 * H)
     h2, l2 = ax2.get_legend_handles_labels()
@@ -259,6 +326,9 @@ def main():
     dE = th["E"] - th["E"][0]
     Q = th["Qconv"] + th["Qrad"] + th["Qcond"] + th["Qsrc"]
     resid = dE - Q
+    # With the CFD gas its heat arrives through heatFlux (Qcond = contacts + gas): split it.
+    gas = coupled_heat(p, t) if coupled else None
+    Qcontact = th["Qcond"] - gas["Q_gas_J"] if coupled else th["Qcond"]
     scale = float(np.max(np.abs(Q)))
     closure = float(np.max(np.abs(resid)) / scale)
     mass = n_particles * p["rho_s"] * 4.0 / 3.0 * math.pi * R ** 3
@@ -267,14 +337,17 @@ def main():
     ax1.plot(t, 1e-3 * dE, color="C0", lw=3.5, alpha=0.5, label="internal energy change $E(t) - E(0)$")
     ax1.plot(t, 1e-3 * Q, color="k", lw=1.2, ls="--",
              label="cumulative exchange $Q_{conv} + Q_{rad} + Q_{cond} + Q_{src}$")
-    ax1.plot(t, 1e-3 * th["Qconv"], color="C1", lw=1.0, ls=":", label="of which convection $Q_{conv}$")
+    if coupled:
+        ax1.plot(t, 1e-3 * gas["Q_gas_J"], color="C1", lw=1.0, ls=":", label="of which from the CFD gas (fix xdem/couple)")
+    else:
+        ax1.plot(t, 1e-3 * th["Qconv"], color="C1", lw=1.0, ls=":", label="of which convection $Q_{conv}$")
     if np.max(np.abs(th["Qrad"])) > 0:
         ax1.plot(t, 1e-3 * th["Qrad"], color="C3", lw=1.0, label="of which radiation $Q_{rad}$")
     ax1.axhline(1e-3 * E_full, color="0.6", lw=0.8, ls="-.", label="$m c_p (T_{in} - T_0)$ (bed at 800 K)")
     ax1.set_ylabel("energy (kJ)")
     ax1.legend(fontsize=8, loc="lower right")
     ax1.grid(alpha=0.3)
-    ax1.set_title("Energy balance of the bed (contact conduction: net %.1e J, internal)" % th["Qcond"][-1],
+    ax1.set_title("Energy balance of the bed (contact conduction: net %.1e J, internal)" % Qcontact[-1],
                   fontsize=10)
     ax2.plot(t, resid / scale, color="C2", lw=1.2, label="$(\\Delta E - \\sum Q) / \\max|\\sum Q|$")
     ax2.set_xlabel("time t (s)")
@@ -297,8 +370,12 @@ def main():
             dmax, dmax_t = float(diff.max()), float(tt)
         if tt > 0:
             pc_sum += np.abs(d["f_xc[6]"]).sum()
+            if coupled:   # fix xdem/couple's heat (W) and alpha of each particle
+                pv_sum += np.abs(d["f_cpl[12]"]).sum()
+                alpha_s.extend(d["f_cpl[13]"])
+                continue
             pv_sum += np.abs(d["f_xc[4]"]).sum()
-            drive = d["v_Tg"] - d["f_xc[1]"]
+            drive = d[gcol] - d["f_xc[1]"]
             ok = np.abs(drive) > 20.0
             alpha_s.extend(d["f_xc[4]"][ok] / (4 * math.pi * d["radius"][ok] ** 2 * drive[ok]))
     timing = {}
@@ -314,16 +391,24 @@ def main():
         "alpha_from_fix_median_W_m2K": float(np.median(alpha_s)) if alpha_s else float("nan"),
         "energy_closure_relative": closure, "energy_residual_max_J": float(np.max(np.abs(resid))),
         "exchanged_energy_J": scale, "bed_energy_fraction_of_full_heating": float(dE[-1] / E_full),
-        "Q_conduction_net_J": float(th["Qcond"][-1]), "Q_radiation_J": float(th["Qrad"][-1]),
+        "gas": "cfd" if coupled else "prescribed",
+        "Q_conduction_net_J": float(Qcontact[-1]), "Q_radiation_J": float(th["Qrad"][-1]),
         "contact_over_convective_power": float(pc_sum / pv_sum) if pv_sum > 0 else float("nan"),
         "max_surface_minus_centre_K": dmax, "max_surface_minus_centre_time_s": dmax_t,
         "mass_mean_T_final_K": float(th["Tmean"][-1]), "particles_tracked": lag_rows,
         "heating_time_s": float(t[-1]), "wall_time_s": timing,
     }
+    if coupled:
+        res["cfd"] = {"heat_views_relative": gas["views"], "gas_energy_residual_relative": gas["gas_residual"],
+                      "gas_enthalpy_change_J": gas["gas_enthalpy_change_J"], "gas_net_outflow_J": gas["gas_net_outflow_J"],
+                      "heat_to_bed_J": float(gas["Q_gas_J"][-1])}
+        # whole system: bed + gas + what the gas carried out = 0 (the inlet enthalpy is the source)
+        res["cfd"]["system_balance_relative"] = float(abs(dE[-1] + gas["gas_enthalpy_change_J"] + gas["gas_net_outflow_J"])
+                                                      / max(abs(dE[-1]), 1e-300))
     with open(path("results.json"), "w") as f:
         json.dump(res, f, indent=1)
     out = []
-    out.append("packed-bed-heating results")
+    out.append("packed-bed-heating results (gas: %s)" % ("xdemFoam, two-way heat" if coupled else "prescribed"))
     out.append("  particles %d, bed height %.1f mm, bed voidage %.3f (interior, measured), emissivity %g"
                % (n_particles, 1e3 * H, voidage, p["emissivity"]))
     out.append("  Re %.0f, Nu %.2f, f %.2f, alpha %.1f W/(m2 K) (fix: median %.1f), Bi %.2f"
@@ -337,6 +422,12 @@ def main():
                % (t[-1], 100 * res["bed_energy_fraction_of_full_heating"], Tin, th["Tmean"][-1]))
     out.append("  contact conduction: net %.1e J; |contact power| / |convective power| = %.1e"
                % (res["Q_conduction_net_J"], res["contact_over_convective_power"]))
+    if coupled:
+        c = res["cfd"]
+        out.append("  CFD gas: heat to the bed %.4e J; gas and particle views of the heat differ by %.1e (relative);"
+                   " gas energy residual %.1e; bed + gas + outflow balance %.1e (relative)"
+                   % (c["heat_to_bed_J"], c["heat_views_relative"], c["gas_energy_residual_relative"],
+                      c["system_balance_relative"]))
     out.append("  largest surface - centre difference in the bed: %.1f K (t = %.0f s)" % (dmax, dmax_t))
     out.append("  tracked particles: time to reach %.0f K (surface / mean / centre) and centre lag" % Tmid)
     for r in lag_rows:

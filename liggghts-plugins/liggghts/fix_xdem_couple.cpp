@@ -447,13 +447,16 @@ void FixXdemCouple::couple() {
   if (!warned_stiff_) {
     double gstiff = 0.0;
     MPI_Allreduce(&stiff, &gstiff, 1, MPI_DOUBLE, MPI_MAX, world);
-    if (gstiff > 1.0 && comm->me == 0) {
-      char buf[400];
-      snprintf(buf, sizeof buf,
-               "fix xdem/couple: K dt_fluid / m = %.3g > 1: the drag is held constant over a fluid step and may "
-               "overshoot; reduce 'every' or the fluid step",
-               gstiff);
-      error->warning(FLERR, buf);
+    // Every rank sets the flag: the Allreduce above is collective.
+    if (gstiff > 1.0) {
+      if (comm->me == 0) {
+        char buf[400];
+        snprintf(buf, sizeof buf,
+                 "fix xdem/couple: K dt_fluid / m = %.3g > 1: the drag is held constant over a fluid step and may "
+                 "overshoot; reduce 'every' or the fluid step",
+                 gstiff);
+        error->warning(FLERR, buf);
+      }
       warned_stiff_ = true;
     }
   }
