@@ -103,10 +103,10 @@ kappa       %.17g;   // W/(m K), air at 800 K (constant)
         (n_steps + 2) * dt_f, dt_f, write_every, write_precision=10, time_precision=8, write_compression="off",
         functions=foamcase.functions([foamcase.patch_average("inletPressure", "inlet", compact=True)])))
     foamcase.write(cfd, "fvSchemes", foamcase.FV_SCHEMES.replace(
-        "div(phi,U) Gauss limitedLinearV 1;", "div(phi,U) Gauss limitedLinearV 1; div(phi,T) Gauss linearUpwind grad(T);"))
+        "div(phi,U) Gauss limitedLinearV 1;", "div(phi,U) Gauss upwind; div(phi,T) Gauss linearUpwind grad(T);"))
     # Fluid steps of 0.5 s are Courant numbers of ~60: Gauss-Seidel diverges on that momentum
     # matrix (not diagonally dominant), a Krylov solver does not.
-    foamcase.write(cfd, "fvSolution", foamcase.fv_solution("1e-10", "1e-12", "1e-12", n_outer=1, n_correctors=2,
+    foamcase.write(cfd, "fvSolution", foamcase.fv_solution("1e-10", "1e-12", "1e-12", n_outer=2, n_correctors=2,
                                                            t_tolerance="1e-14").replace(
         "solver smoothSolver; smoother symGaussSeidel;", "solver PBiCGStab; preconditioner DILU;"))
     foamcase.write(cfd, "decomposeParDict", foamcase.decompose_par_dict((a.cfd_ranks, 1, 1)))
