@@ -105,5 +105,29 @@ class ParallelRanks(unittest.TestCase):
             self.assertLess(r["imbalance"], 1e-12)
 
 
+class StiffDragTwoDemRanks(unittest.TestCase):
+    """Light particles (0.5 kg/m^3, 2 mm, in air) and a 0.01 s fluid step: K dt_f / m = 1.6,
+    so fix xdem/couple warns at the first coupling step.  Its flag used to be set on DEM rank
+    0 only, and rank 1 then called the collective of the check alone at the next coupling
+    step and hung; the run must go through all 8 coupling steps on 2 DEM ranks."""
+
+    def test_stiff_warning_on_two_dem_ranks(self):
+        tu.require(*xc.BINARIES, "mpirun")
+        work = tempfile.mkdtemp(prefix="xdem-stiff-")
+        case = os.path.join(work, "stiff")
+        dt, every, steps = 1e-4, 100, 800
+        P = cloud()
+        P[:, 5] = 0.5
+        cfd = dict(size=SIZE, cells=CELLS, U_in=0, dt=dt * every, end_time=steps * dt, sides="wall", top="outlet",
+                   timeout=30, decomposition=(1, 1, 1))
+        dem = dict(every=every, dt=dt, steps=steps, move=False, periodic_xy=False, walls_xy=True, bottom_wall=True,
+                   processors=(2, 1, 1), timeout=30)
+        xc.write_coupled_case(case, cfd, ((0, SIZE[0]), (0, SIZE[1]), (0, SIZE[2])), P, dem, skin=0.25 * D)
+        xc.run_case(case, cfd_ranks=1, dem_ranks=2, timeout=30, wall_timeout=240)
+        log = open(os.path.join(case, "dem", "log.liggghts")).read()
+        self.assertEqual(log.count("K dt_fluid / m"), 1, log[-2000:])
+        self.assertIn("9 coupling steps", log)
+
+
 if __name__ == "__main__":
     unittest.main()

@@ -369,11 +369,12 @@ def main():
         if diff.max() > dmax:
             dmax, dmax_t = float(diff.max()), float(tt)
         if tt > 0:
-            pc_sum += np.abs(d["f_xc[6]"]).sum()
-            if coupled:   # fix xdem/couple's heat (W) and alpha of each particle
+            if coupled:   # heatFlux = contacts + the gas: fix xdem/couple's heat (W) and alpha per particle
+                pc_sum += np.abs(d["f_xc[6]"] - d["f_cpl[12]"]).sum()
                 pv_sum += np.abs(d["f_cpl[12]"]).sum()
                 alpha_s.extend(d["f_cpl[13]"])
                 continue
+            pc_sum += np.abs(d["f_xc[6]"]).sum()
             pv_sum += np.abs(d["f_xc[4]"]).sum()
             drive = d[gcol] - d["f_xc[1]"]
             ok = np.abs(drive) > 20.0
