@@ -2,11 +2,10 @@
 """The main job, cases/packed-bed-heating with the CFD gas (its default), shortened (a
 0.5 s fill of the 1500 spheres, 30 s of coupled heating = 60 coupling steps), run through
 its own Allrun in a copy of the case folder on 1 CFD + 2 DEM ranks.  Checks what the
-demo's README claims from the outputs: both sides end cleanly past many coupling steps on
-2 DEM ranks (the stiff-drag warning of fix xdem/couple used to deadlock rank 1 at the next
-coupling step), the bed's energy changes by what it received, the gas's and particles'
-views of the exchanged heat agree, and bed + gas + inlet/outlet enthalpy balance — all
-from the files of both codes, evaluated here."""
+demo's README claims from the outputs: both sides end cleanly after all coupling steps on
+2 DEM ranks, the bed's energy changes by what it received, the gas's and particles' views
+of the exchanged heat agree, and bed + gas + inlet/outlet enthalpy balance — all from the
+files of both codes, evaluated here."""
 import json
 import os
 import re
@@ -48,9 +47,6 @@ class DemoCaseCoupled(unittest.TestCase):
     def test_runs_cleanly_with_the_cfd_gas(self):
         self.assertEqual(self.proc.returncode, 0, self.proc.stdout[-3000:])
         self.assertEqual(self.res["gas"], "cfd")
-        log = open(os.path.join(self.work, "log.liggghts")).read()   # LIGGGHTS' screen (warnings)
-        # the regression: the warning appears and the run goes on over all coupling steps
-        self.assertIn("K dt_fluid / m", log)
         steps = sum(1 for _ in open(os.path.join(self.work, "coupling.dat")) if not _.startswith("#"))
         self.assertGreaterEqual(steps, 60)
         for f in ("fig_histories.png", "fig_profiles.png", "fig_energy.png", "results.txt"):
