@@ -99,7 +99,7 @@ FixXdemCouple::FixXdemCouple(LAMMPS* lmp, int narg, char** arg)
   keys.add("sample", K::choice).preset("centre").choices = {"centre", "center=centre", "average"};
   keys.add("timeout", K::number, "s").at_least(0.1).at_most(1e6).preset(120);
   keys.add("momentum_file", K::text);
-  keys.add("heat_transfer", K::choice).preset("none").choices = {"none", "ranz_marshall", "gunn", "constant"};
+  keys.add("heat_transfer", K::choice).preset("none").choices = {"none", "ranz_marshall", "gunn", "wakao_kaguei", "constant"};
   keys.add("heat_transfer_coefficient", K::number, "W/(m2 K)").at_least(0.0).at_most(1e12).need("heat_transfer");
   try {
     std::size_t pos = 0;
@@ -474,7 +474,8 @@ void FixXdemCouple::couple() {
         gas.density = rr[q];
         gas.prandtl = mm[q] * (a[A_CP] / W) / gas.conductivity;
         if (!(gas.conductivity > 0.0))
-          coupling_failed("heat_transfer ranz_marshall/gunn needs a gas conductivity kappa > 0 in xdemFoam");
+          coupling_failed((std::string("heat_transfer ") + xdem::gas_heat_transfer_name(heat_law_) +
+                          " needs a gas conductivity kappa > 0 in xdemFoam").c_str());
         alpha = xdem::gas_heat_transfer_coefficient(heat_law_, dd[q], ee[q], ss[q], gas);
       }
       alphaA[i] = alpha * kPi * dd[q] * dd[q];

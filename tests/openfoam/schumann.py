@@ -65,10 +65,12 @@ def alpha_value(p, eps=None, slip=None):
         re = eps * re_i
         nu = ((7 - 10 * eps + 5 * eps ** 2) * (1 + 0.7 * re ** 0.2 * pr ** (1 / 3))
               + (1.33 - 2.4 * eps + 1.2 * eps ** 2) * re ** 0.7 * pr ** (1 / 3))
+    elif a == "wakao_kaguei":   # Wakao, Kaguei & Funazkri 1979: Nu = 2 + 1.1 Re^0.6 Pr^1/3, Re superficial
+        nu = 2 + 1.1 * (eps * re_i) ** 0.6 * pr ** (1 / 3)
     elif a == "ranz_marshall":   # Ranz & Marshall 1952 x Gnielinski's bed factor (paper eq. 19-21)
         nu = (1 + 1.5 * (1 - eps)) * (2 + 0.6 * re_i ** 0.5 * pr ** (1 / 3))
     else:
-        raise ValueError("alpha: a number, 'gunn' or 'ranz_marshall', not %r" % a)
+        raise ValueError("alpha: a number, 'gunn', 'wakao_kaguei' or 'ranz_marshall', not %r" % a)
     return nu * p["kappa_g"] / d
 
 
@@ -124,20 +126,29 @@ def write_case(case, p):
     else:
         heat = "heat_transfer constant heat_transfer_coefficient %.17g" % p["alpha"]
     dt_dem = dt_f / p["every"]
-    if p.get("particles", "lumped") == "conversion":
-        # fix xdem/conversion particles, isothermal (lumped always), without their own
-        # convection: the coupled heat reaches them through heatFlux (couple_heat_flux).
-        heat_fix = ["fix xc all xdem/conversion initial_temperature %.17g specific_heat %.17g conductivity 1.0 "
-                    "gas_temperature %.17g heat_transfer_coefficient 0 lumped always couple_heat_flux yes"
-                    % (p["T0"], p["cp_s"], p["T0"])]
+    kind = p.get("particles", "lumped")
+    mean_T = ""
+    if kind in ("conversion", "resolved"):
+        # fix xdem/conversion particles without their own convection: the coupled heat
+        # reaches them through heatFlux (couple_heat_flux).  "conversion": isothermal
+        # (lumped always); "resolved": radial conduction on particle_cells shells, the
+        # conductivity lam_s (lumped never), updated every DEM step (Temp = surface).
+        if kind == "conversion":
+            shells = "conductivity 1.0 lumped always"
+        else:
+            shells = "conductivity %.17g lumped never cells %d" % (p["lam_s"], p["particle_cells"])
+            mean_T = " f_xc[3]"
+        heat_fix = ["fix xc all xdem/conversion initial_temperature %.17g specific_heat %.17g %s "
+                    "gas_temperature %.17g heat_transfer_coefficient 0 couple_heat_flux yes"
+                    % (p["T0"], p["cp_s"], shells, p["T0"])]
     else:   # stock lumped particles: heat/gran/conduction's Temp (no contacts: no conduction)
         heat_fix = ["fix ftco all property/global thermalConductivity peratomtype 1.0",
                     "fix ftca all property/global thermalCapacity peratomtype %.17g" % p["cp_s"],
                     "fix hc all heat/gran/conduction initial_temperature %.17g" % p["T0"]]
     extra = "\n".join(heat_fix + [
         "dump dT all custom %d temp.txt id z mass f_Temp[0] f_cpl[12] f_cpl[13] f_cpl[14] f_cpl[7] f_cpl[8] "
-        "f_cpl[9] f_cpl[10]" % (out_every * p["every"]),
-        'dump_modify dT sort id format "%d' + ' %.17g' * 10 + '"'])
+        "f_cpl[9] f_cpl[10]%s" % (out_every * p["every"], mean_T),
+        'dump_modify dT sort id format "%d' + ' %.17g' * (11 if mean_T else 10) + '"'])
     dem = dict(every=p["every"], dt=dt_dem, steps=n_steps * p["every"], move=False, gravity=False,
                bottom_wall=False, sample="average", timeout=p.get("timeout", 120), couple_keywords=heat, extra_fix=extra,
                thermo_every=out_every * p["every"], processors=(1, 1, p["dem_ranks"]))
@@ -168,9 +179,9 @@ def read_cfd_T(cfd, nz):
 
 
 def read_dem_T(dem, dt_dem):
-    """{time: rows (id z mass Temp Q alpha Tg eps ux uy uz)} from the DEM dump (time from
-    the step): fix xdem/couple's heat (W), alpha (W/(m^2 K)), gas temperature, voidage and
-    gas velocity at the particle."""
+    """{time: rows (id z mass Temp Q alpha Tg eps ux uy uz [T_mean])} from the DEM dump
+    (time from the step): fix xdem/couple's heat (W), alpha (W/(m^2 K)), gas temperature,
+    voidage and gas velocity at the particle; resolved particles add their mean temperature."""
     out = {}
     for block in open(os.path.join(dem, "temp.txt")).read().split("ITEM: TIMESTEP")[1:]:
         lines = block.strip().splitlines()
@@ -180,11 +191,9 @@ def read_dem_T(dem, dt_dem):
     return out
 
 
-def run(work, overrides=None, name="schumann"):
-    """Run one coupled Schumann case; returns the comparison and balances."""
-    p = dict(DEFAULTS, **(overrides or {}))
-    if p.get("molar_mass"):
-        p["rho_g"] = 101325.0 * p["molar_mass"] / (8.314462618 * p["T_in"])
+def simulate(work, p, name):
+    """Write and run one coupled bed case with the parameters p: {geometry, T_gas (read_cfd_T),
+    T_particles (read_dem_T), balance (energy_balance)}."""
     case = os.path.join(work, name)
     geo = write_case(case, p)
     xc.run_case(case, cfd_ranks=p["cfd_ranks"], dem_ranks=p["dem_ranks"], timeout=120, wall_timeout=3600)
@@ -193,9 +202,18 @@ def run(work, overrides=None, name="schumann"):
         import subprocess
         subprocess.run(["reconstructPar", "-newTimes"], cwd=cfd, env=dict(xc.mpi_env(), WM_PROJECT_DIR="/usr/share/openfoam"),
                        stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, check=True)
-    dt_dem = p["dt_fluid"] / p["every"]
-    Tg = read_cfd_T(cfd, p["cells"])
-    Ts = read_dem_T(dem, dt_dem)
+    Ts = read_dem_T(dem, p["dt_fluid"] / p["every"])
+    return dict(geometry=geo, T_gas=read_cfd_T(cfd, p["cells"]), T_particles=Ts,
+                balance=energy_balance(case, p, Ts))
+
+
+def run(work, overrides=None, name="schumann"):
+    """Run one coupled Schumann case; returns the comparison and balances."""
+    p = dict(DEFAULTS, **(overrides or {}))
+    if p.get("molar_mass"):
+        p["rho_g"] = 101325.0 * p["molar_mass"] / (8.314462618 * p["T_in"])
+    s = simulate(work, p, name)
+    geo, Tg, Ts = s["geometry"], s["T_gas"], s["T_particles"]
     dz = geo["L"] / p["cells"]
     zc = (np.arange(p["cells"]) + 0.5) * dz
     span = p["T_in"] - p["T0"]
@@ -218,8 +236,7 @@ def run(work, overrides=None, name="schumann"):
         cell_of_layer = (zl / dz).astype(int)
         for j in range(p["layers"]):
             rows.append((zl[j], t, Tg[tc][cell_of_layer[j]], Tl[j]))
-    bal = energy_balance(case, p, Ts)
-    return dict(params=p, geometry=geo, err_gas=err_g, err_solid=err_s, rows=rows, **bal)
+    return dict(params=p, geometry=geo, err_gas=err_g, err_solid=err_s, rows=rows, **s["balance"])
 
 
 def energy_balance(case, p, Ts):
@@ -240,7 +257,8 @@ def energy_balance(case, p, Ts):
     D0, D1 = Ts[min(Ts)], Ts[t_last]
     if abs(t_last - K * dt) > 1e-9 * dt or min(Ts) != 0:
         raise RuntimeError("DEM dump lacks the first or the last step")
-    dE_particles = float(np.sum(D1[:, 2] * p["cp_s"] * (D1[:, 3] - D0[:, 3])))
+    T = 11 if D1.shape[1] > 11 else 3   # the mean temperature of resolved particles, else Temp
+    dE_particles = float(np.sum(D1[:, 2] * p["cp_s"] * (D1[:, T] - D0[:, T])))
     dH_gas = E[K - 1, 3] - E[0, 2]
     boundary = float(np.sum(E[:K, 4] - E[:K, 5]) * dt)
     heat = float(np.sum(dem_heat[:K]) * dt)

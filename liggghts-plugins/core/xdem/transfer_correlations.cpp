@@ -26,29 +26,41 @@ double nusselt_gunn(double reynolds, double prandtl, double eps) {
          (1.33 - 2.4 * eps + 1.2 * eps * eps) * std::pow(reynolds, 0.7) * pr3;
 }
 
+double nusselt_wakao_kaguei(double reynolds, double prandtl) {
+  return 2.0 + 1.1 * std::pow(reynolds, 0.6) * std::cbrt(prandtl);
+}
+
+namespace {
+const struct {
+  const char* name;
+  GasHeatTransfer law;
+} kGasHeatTransfer[] = {{"ranz_marshall", GasHeatTransfer::RanzMarshallBed},
+                        {"gunn", GasHeatTransfer::Gunn},
+                        {"wakao_kaguei", GasHeatTransfer::WakaoKaguei}};
+}  // namespace
+
 bool gas_heat_transfer_from_name(const char* name, GasHeatTransfer& out) {
-  if (!std::strcmp(name, "ranz_marshall")) {
-    out = GasHeatTransfer::RanzMarshallBed;
-    return true;
-  }
-  if (!std::strcmp(name, "gunn")) {
-    out = GasHeatTransfer::Gunn;
-    return true;
-  }
+  for (const auto& e : kGasHeatTransfer)
+    if (!std::strcmp(name, e.name)) {
+      out = e.law;
+      return true;
+    }
   return false;
 }
 
 const char* gas_heat_transfer_name(GasHeatTransfer law) {
-  return law == GasHeatTransfer::Gunn ? "gunn" : "ranz_marshall";
+  for (const auto& e : kGasHeatTransfer)
+    if (e.law == law) return e.name;
+  return "?";
 }
 
 double gas_heat_transfer_coefficient(GasHeatTransfer law, double d, double eps, double slip,
                                      const GasProperties& gas) {
-  if (law == GasHeatTransfer::Gunn) {
-    const double Re = gas.density * eps * std::fabs(slip) * d / gas.viscosity;
-    return nusselt_gunn(Re, gas.prandtl, eps) * gas.conductivity / d;
-  }
-  return heat_transfer_coefficient(0.5 * d, slip, gas, eps);
+  if (law == GasHeatTransfer::RanzMarshallBed) return heat_transfer_coefficient(0.5 * d, slip, gas, eps);
+  const double Re = gas.density * eps * std::fabs(slip) * d / gas.viscosity;  // superficial slip
+  const double Nu = law == GasHeatTransfer::Gunn ? nusselt_gunn(Re, gas.prandtl, eps)
+                                                 : nusselt_wakao_kaguei(Re, gas.prandtl);
+  return Nu * gas.conductivity / d;
 }
 
 double mass_transfer_coefficient(double radius, double relative_speed, const GasProperties& gas,

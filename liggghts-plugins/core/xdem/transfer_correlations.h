@@ -25,11 +25,18 @@ double heat_transfer_coefficient(double radius, double relative_speed,
 // Nu = (7 - 10 eps + 5 eps^2)(1 + 0.7 Re^0.2 Pr^1/3) + (1.33 - 2.4 eps + 1.2 eps^2) Re^0.7 Pr^1/3.
 double nusselt_gunn(double reynolds, double prandtl, double voidage);
 
+// Wakao & Kaguei for packed beds (Wakao, Kaguei & Funazkri 1979, Chem. Eng. Sci. 34, 325-336;
+// Wakao & Kaguei 1982, Heat and Mass Transfer in Packed Beds), fitted to axial-dispersion
+// corrected data, 15 <= Re <= 8500: Nu = 2 + 1.1 Re^0.6 Pr^1/3, Re = rho eps |u - v| d / mu
+// on the superficial slip.
+double nusselt_wakao_kaguei(double reynolds, double prandtl);
+
 // Gas-particle heat transfer of a coupled particle: the local voidage eps and the
 // interstitial slip speed |u - v| from the CFD side.
 enum class GasHeatTransfer {
   RanzMarshallBed,  // f(eps) Nu_RM(Re_i, Pr) (eq. 19-21), Re_i = rho |u - v| d / mu (interstitial)
-  Gunn              // nusselt_gunn(Re, Pr, eps), Re = rho eps |u - v| d / mu
+  Gunn,             // nusselt_gunn(Re, Pr, eps), Re = rho eps |u - v| d / mu
+  WakaoKaguei       // nusselt_wakao_kaguei(Re, Pr), Re = rho eps |u - v| d / mu
 };
 bool gas_heat_transfer_from_name(const char* name, GasHeatTransfer& out);
 const char* gas_heat_transfer_name(GasHeatTransfer law);
