@@ -7,7 +7,7 @@ tests/openfoam/resolved_bed.py (gas plug flow + spherical conduction per particl
 of lines), which is itself checked here: against Schumann's exact solution in the lumped
 limit and by its own grid convergence.  Short runs: 20 layers of 5 mm spheres, 60 s
 (about 20 s each on this 2-core machine, measured); the 40-layer bed and more studies are
-in scripts/verify-resolved-bed."""
+in `scripts/verify-schumann --lambda-solid 0.05 --convergence`."""
 import concurrent.futures
 import math
 import os

@@ -2,7 +2,7 @@
 """Hot gas into a cold fixed bed of resolved particles (Biot number about 5): the
 coupled run (xdemFoam energy on, LIGGGHTS fix xdem/conversion with intraparticle
 conduction, fix xdem/couple heat_transfer) against an independent 1-D two-phase model
-written here.  Used by tests/test_coupling_resolved_bed.py and scripts/verify-resolved-bed.
+written here.  Used by tests/test_coupling_resolved_bed.py and scripts/verify-schumann --lambda-solid.
 
 Reference model (constant properties, no axial conduction; u_s superficial velocity,
 a = 6 (1 - eps) / d the particle surface per bed volume, R = d / 2):
