@@ -74,6 +74,7 @@ FixXdemCouple::FixXdemCouple(LAMMPS* lmp, int narg, char** arg)
       last_coupled_step_(-1),
       coupling_step_(0),
       dt_(0.0),
+      continued_(false),
       wall_total_(0.0),
       wait_total_(0.0),
       particle_steps_(0),
@@ -83,6 +84,7 @@ FixXdemCouple::FixXdemCouple(LAMMPS* lmp, int narg, char** arg)
       heat_rate_max_(0.0),
       warned_heat_(false) {
   for (double& r : results_) r = 0.0;
+  restart_global = 1;
   if (!atom->radius_flag || !atom->rmass_flag)
     error->fix_error(FLERR, this, "needs per-particle radius and mass (atom_style granular/sphere)");
   if (!atom->tag_enable) error->fix_error(FLERR, this, "needs atom IDs (atom_modify id yes)");
@@ -218,7 +220,22 @@ void FixXdemCouple::connect() {
   cfg.ranks = comm->nprocs;
   cfg.dt = update->dt;
   cfg.every = every_;
-  cfg.time = 0.0;  // both clocks count from the first coupling step
+  // Both clocks count from the first coupling step; a continued run resumes at the next one.
+  if (continued_) {
+    if (update->dt != dt_)
+      error->fix_error(FLERR, this, "the restart file was written with another DEM timestep; a continued coupled run "
+                                    "needs the same timestep (the fluid step is every x dt)");
+    const bigint next = origin_step_ + bigint(coupling_step_) * every_;
+    if (update->ntimestep < last_coupled_step_ || update->ntimestep >= next) {
+      char buf[400];
+      snprintf(buf, sizeof buf,
+               "continued from a restart file at DEM step " BIGINT_FORMAT " but its last coupling step was at DEM "
+               "step " BIGINT_FORMAT " (the next at " BIGINT_FORMAT "): do not reset_timestep after read_restart",
+               update->ntimestep, last_coupled_step_, next);
+      error->fix_error(FLERR, this, buf);
+    }
+  }
+  cfg.time = continued_ ? coupling_step_ * every_ * update->dt : 0.0;
   cfg.program = "LIGGGHTS 3.8 fix xdem/couple";
   cfg.particle_fields = particle_layout();
   cfg.source_fields = source_layout();
@@ -238,16 +255,17 @@ void FixXdemCouple::connect() {
     coupling_failed(e.what());
   }
   dt_ = update->dt;
-  origin_step_ = update->ntimestep;
+  if (!continued_) origin_step_ = update->ntimestep;
   if (comm->me == 0) {
     char buf[512];
     snprintf(buf, sizeof buf,
              "fix xdem/couple: coupled to %d CFD rank(s); fluid step %g s = %d x %g s; drag %s, pressure gradient "
-             "%s, %s coupling; heat transfer %s; coupling starts at DEM step " BIGINT_FORMAT " (time %g s)\n",
+             "%s, %s coupling; heat transfer %s; coupling %s at DEM step " BIGINT_FORMAT " (time %g s)\n",
              endpoint_->cfd_ranks(), endpoint_->cfd_dt(), every_, dt_, xdem::drag_law_name(law_),
              pressure_gradient_ ? "yes" : "no", two_way_ ? "two-way" : "one-way",
              heat_ == Heat::Off ? "none" : heat_ == Heat::Constant ? "constant" : xdem::gas_heat_transfer_name(heat_law_),
-             origin_step_, update->atime + (update->ntimestep - update->atimestep) * update->dt);
+             continued_ ? "continues (restart)" : "starts", origin_step_ + bigint(coupling_step_) * every_,
+             update->atime + (origin_step_ + bigint(coupling_step_) * every_ - update->atimestep) * update->dt);
     if (screen) fputs(buf, screen);
     if (logfile) fputs(buf, logfile);
     if (!momentum_file_.empty()) {
@@ -266,6 +284,33 @@ void FixXdemCouple::connect() {
   // Reaches screen, log and stderr before MPI_Abort (fatal_error.cpp).
   error->one(FLERR, (std::string("fix xdem/couple: ") + what).c_str());
   std::abort();  // error->one does not return
+}
+
+void FixXdemCouple::write_restart(FILE* fp) {
+  // Layout version, every, dt, the DEM step of the first coupling, coupling steps done.
+  const double buf[5] = {1.0, double(every_), dt_, double(origin_step_), double(coupling_step_)};
+  if (comm->me == 0) {
+    const int size = int(sizeof buf);
+    fwrite(&size, sizeof(int), 1, fp);
+    fwrite(buf, sizeof(double), 5, fp);
+  }
+}
+
+void FixXdemCouple::restart(char* raw) {
+  const double* buf = reinterpret_cast<const double*>(raw);
+  if (buf[0] != 1.0) error->fix_error(FLERR, this, "the restart file has an unknown fix xdem/couple layout");
+  if (buf[4] < 1.0) return;  // written before the first coupling step: a fresh start
+  if (int(buf[1]) != every_) {
+    char msg[200];
+    snprintf(msg, sizeof msg, "the restart file was written with every = %d; a continued coupled run needs the same",
+             int(buf[1]));
+    error->fix_error(FLERR, this, msg);
+  }
+  dt_ = buf[2];
+  origin_step_ = bigint(buf[3]);
+  coupling_step_ = std::uint32_t(buf[4]);
+  last_coupled_step_ = origin_step_ + bigint(coupling_step_ - 1) * every_;
+  continued_ = true;
 }
 
 void FixXdemCouple::setup(int) {

@@ -36,6 +36,10 @@ class FixXdemCouple : public FixPerAtomRows {
 
   void set_arrays(int);
 
+  // Global restart: the coupling clock, so a continued run resumes at the next coupling step.
+  void write_restart(FILE*);
+  void restart(char*);
+
   double compute_vector(int);
   double memory_usage();
 
@@ -73,6 +77,7 @@ class FixXdemCouple : public FixPerAtomRows {
   bigint origin_step_, last_coupled_step_;
   std::uint32_t coupling_step_;
   double dt_;
+  bool continued_;  // clock restored from a restart file (coupling_step_ > 0)
 
   // Global results of the last coupling step (see compute_vector).
   enum { V_FD = 0, V_FP = 3, V_NCOUPLED = 6, V_NOUTSIDE, V_STEPS, V_MINEPS, V_WALL, V_BYTES, V_HEAT, NVEC };

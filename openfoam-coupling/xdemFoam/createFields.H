@@ -61,12 +61,25 @@ if (energy)
 }
 autoPtr<XDEM::densityModel> density(XDEM::densityModel::New(transportProperties, mesh));
 
+// rho lags T by one fluid step (corrected at the start of a step): a continued coupled
+// run reads the rho its previous run wrote, so its first d(eps rho)/dt is the same.
 volScalarField rho
 (
     IOobject("rho", runTime.timeName(), mesh, IOobject::NO_READ, IOobject::AUTO_WRITE),
     mesh, dimensionedScalar("rho", dimDensity, 1.0)
 );
-density->correct(rho);
+if (XDEM::particleCoupling::continues(runTime))
+{
+    rho == volScalarField
+    (
+        IOobject("rho", runTime.timeName(), mesh, IOobject::MUST_READ, IOobject::NO_WRITE, false),
+        mesh
+    );
+}
+else
+{
+    density->correct(rho);
+}
 rho.oldTime();
 
 const scalar muValue(transportProperties.get<scalar>("mu"));

@@ -128,6 +128,7 @@ int main(int argc, char *argv[])
         ++couplingSteps;
 
         runTime.write();
+        if (runTime.writeTime()) coupling.writeState();
         runTime.functionObjects().execute();
         runTime.printExecutionTime(Info);
     }
@@ -135,6 +136,7 @@ int main(int argc, char *argv[])
     Info<< "xdemFoam: the DEM side finished after " << couplingSteps
         << " coupling steps at t = " << runTime.value() << " s" << endl;
     runTime.writeNow();
+    coupling.writeState();
     runTime.functionObjects().end();
     coupling.finish();
     coupling.report();

@@ -298,8 +298,12 @@ CfdEndpoint::CfdEndpoint(const CfdConfig& cfg, Collectives& coll)
                   std::to_string(every_) + " x " + num(dem_dt_) + " s = " + num(dem_dt_ * every_) +
                   " s; change deltaT in system/controlDict, 'every' or the DEM timestep";
       if (problem.empty() && std::fabs(t_dem - cfg.time) > 1e-6 * cfg.dt)
-        problem = "the DEM time " + num(t_dem) + " s differs from the fluid start time " + num(cfg.time) +
-                  " s; start both at the same time (startTime / reset_timestep)";
+        problem = "the DEM side starts at coupled time " + num(t_dem) + " s (coupling step " +
+                  num(std::round(t_dem / cfg.dt)) + "), the fluid at " + num(cfg.time) + " s (coupling step " +
+                  num(std::round(cfg.time / cfg.dt)) +
+                  "); both must start at the same coupling step: a fresh run starts both at 0, a continued run "
+                  "needs the DEM restart file (read_restart, the same fix xdem/couple ID) and the fluid's "
+                  "time directory written when that run ended (startFrom latestTime)";
       std::string miss;
       if (problem.empty() && !(miss = missing_fields(particle_, cfg.needs_particle)).empty())
         problem = "the DEM side does not send the particle fields " + miss +

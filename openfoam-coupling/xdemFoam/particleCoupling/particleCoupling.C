@@ -8,6 +8,7 @@
 #include "zeroGradientFvPatchFields.H"
 #include "Pstream.H"
 #include "OSspecific.H"
+#include "IFstream.H"
 
 #include <chrono>
 #include <cmath>
@@ -134,9 +135,22 @@ Foam::XDEM::particleCoupling::particleCoupling
             << "timeout = " << timeout << " must be > 0 (s)" << exit(FatalIOError);
     }
 
+    // Both clocks count from the first coupling step; a run started from a time
+    // directory a coupled run wrote continues that run's clock (DEM: read_restart).
+    const fileName state(statePath(mesh.time()));
+    if (continues(mesh.time()))
+    {
+        IFstream is(state);
+        const dictionary d(is);
+        couplingStartTime_ = d.get<scalar>("couplingStartTime");
+        step_ = d.get<label>("step");
+        firstMapping_ = false;   // the voidage read is the last mapped one
+        Info<< "xdemFoam: continuing the coupled run of " << state << " at coupling step "
+            << step_ << " (t = " << mesh.time().value() << " s)" << endl;
+    }
     cfg_ = listenConfig(mesh.time(), dict_);
     cfg_.dt = mesh.time().deltaTValue();
-    cfg_.time = 0.0;   // both clocks count from the first coupling step
+    cfg_.time = mesh.time().value() - couplingStartTime_;
     const boundBox bb(mesh.points(), false);   // this rank's cells only
     for (int i = 0; i < 3; ++i)
     {
@@ -317,6 +331,22 @@ void Foam::XDEM::particleCoupling::fail(const std::string& what)
 {
     if (endpoint_) endpoint_->abort(what);
     FatalErrorInFunction << "XDEM coupling: " << what.c_str() << exit(FatalError);
+}
+
+
+Foam::fileName Foam::XDEM::particleCoupling::statePath(const Time& runTime)
+{
+    return runTime.timePath()/"uniform"/"xdemCoupling";
+}
+
+
+void Foam::XDEM::particleCoupling::writeState() const
+{
+    mkDir(statePath(mesh_.time()).path());
+    OFstream os(statePath(mesh_.time()));
+    os.precision(17);
+    os  << "couplingStartTime " << couplingStartTime_ << ";" << nl
+        << "step " << step_ << ";" << nl;
 }
 
 

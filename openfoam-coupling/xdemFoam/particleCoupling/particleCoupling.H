@@ -158,6 +158,13 @@ public:
     //- Total momentum source of the fluid (N), all ranks.
     vector totalMomentumSource(const volVectorField& U) const;
 
+    //- Coupling clock (fluid time of the first coupling step, next step) into
+    //  <time>/uniform/xdemCoupling, read back when a run starts from that time.
+    void writeState() const;
+    static fileName statePath(const Time& runTime);
+    //- The run starts from a time a coupled run wrote (it continues that run).
+    static bool continues(const Time& runTime) { return isFile(statePath(runTime)); }
+
     void finish();
     void abort(const std::string& why);
     void report() const;
