@@ -51,12 +51,12 @@ class ResolvedReference(unittest.TestCase):
         self.assertLess(max(e), 2e-4)
 
     def test_own_grid_convergence(self):
-        # At Bi = 5: second order in dz and in dr (both discretisations are second order);
-        # differences to the next finer grid, so the error of the reference used by the
-        # coupled comparisons (nz = 400, nr = 32) is about a third of the last difference.
+        # At Bi = 5: second order in dz and in dr (both discretisations are second order),
+        # from differences to the next finer grid.  The coupled comparisons use nz = 400 and
+        # the Richardson extrapolation of nr = 16 and 32, checked here against nr = 128.
         p = dict(rb.DEFAULTS)
         sol = {(nz, nr): rb.reference(p, self.L, self.times, nz=nz, nr=nr)
-               for nz, nr in ((50, 16), (100, 16), (200, 16), (100, 8), (100, 32))}
+               for nz, nr in ((50, 16), (100, 16), (200, 16), (100, 8), (100, 32), (100, 128))}
 
         def diff(a, b):   # max over gas, surface, mean at the nodes of a (b's nodes include them)
             k = np.arange(a[0] + 1) * (b[0] // a[0])
@@ -67,9 +67,16 @@ class ResolvedReference(unittest.TestCase):
         pz, pr = math.log(dz[0] / dz[1], 2), math.log(dr[0] / dr[1], 2)
         tu.report("resolved-bed reference: dz differences %s (order %.2f), dr differences %s (order %.2f)"
                   % (["%.1e" % x for x in dz], pz, ["%.1e" % x for x in dr], pr))
+        extrapolated = rb.richardson_reference(p, self.L, self.times, 100, 32)
+        e_rich = max(np.abs(extrapolated[q] - sol[(100, 128)][q]).max() for q in (1, 2, 3)) / span()
+        tu.report("resolved-bed reference: Richardson of nr 16/32 vs nr 128: %.1e of span (nr 32 alone %.1e)"
+                  % (e_rich, max(np.abs(sol[(100, 32)][q] - sol[(100, 128)][q]).max() for q in (1, 2, 3)) / span()))
         self.assertGreater(pz, 1.8)
         self.assertGreater(pr, 1.8)
-        self.assertLess(max(dz[1], dr[1]), 2e-3)
+        # nr = 128 has itself ~1e-5 (second order from nr = 32's 1.7e-4): 3e-5 bounds the
+        # extrapolated reference's radial error well below the coupled errors (~1e-2).
+        self.assertLess(e_rich, 3e-5)
+        self.assertLess(dz[1], 1e-4)   # dz difference 200 vs 100: the nz = 400 error is ~1/12 of it
 
 
 def check_conservation(test, r):
@@ -78,12 +85,16 @@ def check_conservation(test, r):
     test.assertLess(r["views"], 1e-12)
     test.assertLess(r["particles_vs_heat"], 1e-10)
     test.assertLess(r["balance"], 1e-10)
+    # xdemFoam's per-coupling-step gas balance (energy.dat: enthalpy change + outflow -
+    # inflow + heat to the particles), relative to the heat: the T solver's tolerance 1e-14
+    test.assertLess(r["gas_residual"], 1e-10)
 
 
 def report(label, r):
     tu.report("resolved bed %s (Bi %.2f): error gas %.3f %%, surface %.3f %%, mean %.3f %% of the span; heat views "
-              "%.1e, energy balance %.1e" % (label, rb.biot(r["params"]), 100 * r["err_gas"],
-                                             100 * r["err_surface"], 100 * r["err_mean"], r["views"], r["balance"]))
+              "%.1e, gas balance per coupling step %.1e, energy balance %.1e"
+              % (label, rb.biot(r["params"]), 100 * r["err_gas"], 100 * r["err_surface"], 100 * r["err_mean"],
+                 r["views"], r["gas_residual"], r["balance"]))
 
 
 class ResolvedBedShort(unittest.TestCase):
@@ -157,7 +168,7 @@ class ResolvedBedConvergence(unittest.TestCase):
     def test_grid_convergence(self):
         # The CFD cells: 5/10/20 on 20 layers (4/2/1 layers share a cell's gas temperature).
         e = [self.worst(self.r["grid-%d" % c]) for c in (5, 10, 20)]
-        p = [math.log(e[k] / e[k + 1], 2) for k in range(2)]
+        p = schumann.orders(e)
         tu.report("resolved bed grid 5/10/20 cells: error vs reference %s %% of span, orders %s"
                   % (["%.3f" % (100 * x) for x in e], ["%.2f" % x for x in p]))
         self.assertLess(e[-1], 0.02)
@@ -167,13 +178,8 @@ class ResolvedBedConvergence(unittest.TestCase):
         # The held explicit heat (Q from the surface temperature at the coupling step, held
         # over the fluid step) is first order in the step: differences to dt = 0.0625 s on
         # the same grid (grid-20), so the grid error does not hide them.
-        ref = np.array(self.r["grid-20"]["rows"])
-        e = []
-        for n in ("step-1", "step-0.5", "step-0.25"):
-            rows = np.array(self.r[n]["rows"])
-            np.testing.assert_allclose(rows[:, :2], ref[:, :2], rtol=1e-12)   # same (z, t)
-            e.append(float(np.abs(rows[:, 2:5] - ref[:, 2:5]).max()) / span())
-        p = [math.log(e[k] / e[k + 1], 2) for k in range(2)]
+        e, p = schumann.differences([self.r[n]["rows"] for n in ("step-1", "step-0.5", "step-0.25")],
+                                    self.r["grid-20"]["rows"], slice(2, 5), span())
         tu.report("resolved bed step 1/0.5/0.25 s (20 cells), difference to dt 0.0625 s: %s %% of span, orders %s; "
                   "error vs reference %s %%" % (["%.3f" % (100 * x) for x in e], ["%.2f" % x for x in p],
                                                 ["%.3f" % (100 * self.worst(self.r[n]))

@@ -220,7 +220,7 @@ class SchumannConvergence(unittest.TestCase):
 
     def order(self, names):
         e = [max(self.r[n]["err_gas"], self.r[n]["err_solid"]) for n in names]
-        return e, [math.log(e[k] / e[k + 1], 2) for k in range(len(e) - 1)]
+        return e, schumann.orders(e)
 
     def test_grid_convergence(self):
         e, p = self.order(["grid-10", "grid-20", "grid-40"])
@@ -233,13 +233,9 @@ class SchumannConvergence(unittest.TestCase):
         # The step error on the 40-cell grid, against the run with dt = 0.0625 s on the same
         # grid (grid-40), so the grid's own error (about 1 %) does not hide it; the
         # remaining step error of the reference is about a quarter of the 0.25 s one.
-        ref = np.array(self.r["grid-40"]["rows"])
-        e = []
-        for n in ("step-1", "step-0.5", "step-0.25"):
-            rows = np.array(self.r[n]["rows"])
-            np.testing.assert_allclose(rows[:, :2], ref[:, :2], rtol=1e-12)   # same (z, t)
-            e.append(float(np.abs(rows[:, 2:] - ref[:, 2:]).max()) / (schumann.DEFAULTS["T_in"] - schumann.DEFAULTS["T0"]))
-        p = [math.log(e[k] / e[k + 1], 2) for k in range(2)]
+        e, p = schumann.differences([self.r[n]["rows"] for n in ("step-1", "step-0.5", "step-0.25")],
+                                    self.r["grid-40"]["rows"], slice(2, 4),
+                                    schumann.DEFAULTS["T_in"] - schumann.DEFAULTS["T0"])
         tu.report("Schumann step 1/0.5/0.25 s (40 cells), difference to dt 0.0625 s: %s %% of span, orders %s; "
                   "error vs exact %s %%" % (["%.3f" % (100 * x) for x in e], ["%.2f" % x for x in p],
                                             ["%.3f" % (100 * max(self.r[n]["err_gas"], self.r[n]["err_solid"]))

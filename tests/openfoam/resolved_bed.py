@@ -128,6 +128,15 @@ def cached_reference(p, L, times, nz, nr, alpha_z=None):
     return _reference_cache[key]
 
 
+def richardson_reference(p, L, times, nz, nr, alpha_z=None):
+    """The reference on nr and nr/2 shells extrapolated in dr, (4 f(nr) - f(nr/2)) / 3: the
+    radial error dominates (second order, test_coupling_resolved_bed); left below 2e-5 of
+    the span at nz = 400, nr = 32 (measured against nr = 128)."""
+    z, g1, s1, m1 = cached_reference(p, L, times, nz, nr // 2, alpha_z)
+    _, g2, s2, m2 = cached_reference(p, L, times, nz, nr, alpha_z)
+    return (z,) + tuple((4 * b - a) / 3 for a, b in ((g1, g2), (s1, s2), (m1, m2)))
+
+
 def run(work, overrides=None, name="resolved", ref=None):
     """One coupled run against the reference: largest errors (fraction of T_in - T0) of
     the gas (cells), particle surface and mean temperatures (layer means) over the output
@@ -137,7 +146,6 @@ def run(work, overrides=None, name="resolved", ref=None):
     geo, Tg, Ts = s["geometry"], s["T_gas"], s["T_particles"]
     times = sorted(t for t in Ts if t > 0 and any(abs(t - tc) < 1e-6 * p["dt_fluid"] for tc in Tg))
     ref = ref or {}
-    # Reference grid errors at these defaults: below 1e-4 of the span (test_coupling_resolved_bed).
     nz, nr = ref.get("nz", 400), ref.get("nr", 32)
     alpha_z = None
     if isinstance(p["alpha"], str):
@@ -150,7 +158,7 @@ def run(work, overrides=None, name="resolved", ref=None):
         a_layer = np.array([D[layer == j, 5].mean() for j in range(p["layers"])])
         zn = np.arange(nz + 1) * geo["L"] / nz
         alpha_z = a_layer[np.clip((zn / geo["spacing"]).astype(int), 0, p["layers"] - 1)]
-    z, rg, rs, rm = cached_reference(p, geo["L"], times, nz, nr, alpha_z)
+    z, rg, rs, rm = richardson_reference(p, geo["L"], times, nz, nr, alpha_z)
     span = p["T_in"] - p["T0"]
     dzc = geo["L"] / p["cells"]
     zc = (np.arange(p["cells"]) + 0.5) * dzc

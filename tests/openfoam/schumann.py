@@ -74,6 +74,23 @@ def alpha_value(p, eps=None, slip=None):
     return nu * p["kappa_g"] / d
 
 
+def orders(e):
+    """Convergence orders between consecutive errors of a series halving its parameter."""
+    return [math.log(e[k] / e[k + 1], 2) for k in range(len(e) - 1)]
+
+
+def differences(runs, ref, cols, span):
+    """Largest |difference| of each run's rows (z, t, temperatures...) to the rows ref in the
+    columns cols, as a fraction of span (the (z, t) columns must agree), and their orders."""
+    ref = np.asarray(ref)
+    e = []
+    for rows in runs:
+        rows = np.asarray(rows)
+        np.testing.assert_allclose(rows[:, :2], ref[:, :2], rtol=1e-12)   # same (z, t)
+        e.append(float(np.abs(rows[:, cols] - ref[:, cols]).max()) / span)
+    return e, orders(e)
+
+
 def spacing(p):
     """Cubic lattice spacing giving the voidage eps (particles do not touch for eps > 1 - pi/6)."""
     s = p["d"] * (math.pi / (6.0 * (1.0 - p["eps"]))) ** (1.0 / 3.0)
@@ -132,11 +149,13 @@ def write_case(case, p):
         # fix xdem/conversion particles without their own convection: the coupled heat
         # reaches them through heatFlux (couple_heat_flux).  "conversion": isothermal
         # (lumped always); "resolved": radial conduction on particle_cells shells, the
-        # conductivity lam_s (lumped never), updated every DEM step (Temp = surface).
+        # conductivity lam_s (lumped never), updated every particle_every DEM steps
+        # (default 1; Temp = surface).
         if kind == "conversion":
             shells = "conductivity 1.0 lumped always"
         else:
-            shells = "conductivity %.17g lumped never cells %d" % (p["lam_s"], p["particle_cells"])
+            shells = "conductivity %.17g lumped never cells %d every %d" % (p["lam_s"], p["particle_cells"],
+                                                                          p.get("particle_every", 1))
             mean_T = " f_xc[3]"
         heat_fix = ["fix xc all xdem/conversion initial_temperature %.17g specific_heat %.17g %s "
                     "gas_temperature %.17g heat_transfer_coefficient 0 couple_heat_flux yes"
