@@ -188,8 +188,8 @@ class ResolvedBedConvergence(unittest.TestCase):
 
     def test_conservation_all_runs(self):
         for n, r in self.r.items():
-            self.assertLess(r["views"], 1e-12, n)
-            self.assertLess(r["balance"], 1e-10, n)
+            with self.subTest(run=n):
+                check_conservation(self, r)
 
 
 if __name__ == "__main__":
