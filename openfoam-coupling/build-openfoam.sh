@@ -59,6 +59,19 @@ if [ ! -f "$OFB/.extracted" ]; then
   log "extracted in $(( $(date +%s) - t0 )) s"
 fi
 SRC="$OFB/OpenFOAM-src"
+# The gas thermo of xdemFoam (rhoReactionThermo: basic, specie, reactionThermo and the
+# compressible transport models they include); also added to trees extracted before.
+THERMO_DIRS="thermophysicalModels/basic thermophysicalModels/specie thermophysicalModels/solidSpecie
+  thermophysicalModels/reactionThermo transportModels/compressible"
+if [ ! -f "$OFB/.extracted-thermo" ]; then
+  tarball=$(ls "$OFB"/download/$TARBALL_GLOB | head -1)
+  top=$(basename "$(readlink -f "$SRC")")
+  log "extracting the thermophysical model headers from $(basename "$tarball")"
+  # shellcheck disable=SC2086
+  tar xf "$tarball" -C "$OFB" $(for d in $THERMO_DIRS; do echo "$top/src/$d"; done)
+  rm -f "$OFB/.wmake-ready"
+  touch "$OFB/.extracted-thermo"
+fi
 
 # 2. The tarball's own environment (Debian's /usr/share/openfoam/etc/bashrc is
 #    broken); neither bashrc survives set -u.
@@ -72,7 +85,7 @@ set -eu
 if [ ! -f "$OFB/.wmake-ready" ]; then
   t0=$(date +%s)
   (cd "$WM_DIR/src" && ./Allmake >"$OFB/wmake-helpers.log" 2>&1)
-  for d in OpenFOAM OSspecific/POSIX finiteVolume meshTools fileFormats surfMesh; do
+  for d in OpenFOAM OSspecific/POSIX finiteVolume meshTools fileFormats surfMesh $THERMO_DIRS; do
     wmakeLnInclude -u "$SRC/src/$d" >/dev/null
   done
   touch "$OFB/.wmake-ready"

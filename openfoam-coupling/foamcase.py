@@ -17,6 +17,7 @@ HEADER = "FoamFile\n{\n    version 2.0;\n    format ascii;\n    class %s;\n    o
 
 # folder and class of each dictionary (class "dictionary" when not listed)
 LOCATION = {"U": "0", "p": "0", "voidage": "0", "T": "0", "g": "constant", "transportProperties": "constant",
+            "thermophysicalProperties": "constant",
             "couplingProperties": "constant", "blockMeshDict": "system", "controlDict": "system",
             "fvSchemes": "system", "fvSolution": "system", "decomposeParDict": "system"}
 CLASS = {"U": "volVectorField", "p": "volScalarField", "voidage": "volScalarField", "T": "volScalarField",
@@ -40,11 +41,13 @@ def vector(v):
 
 def write(case, obj, body):
     """Write the dictionary `obj` (e.g. "U", "controlDict") of the OpenFOAM case folder
-    `case` into its place (0/, constant/ or system/), header first."""
-    path = os.path.join(case, LOCATION[obj], obj)
+    `case` into its place (0/, constant/ or system/), header first; a name not listed
+    in LOCATION is a field of 0/ (a species mass fraction)."""
+    where = LOCATION.get(obj, "0")
+    path = os.path.join(case, where, obj)
     os.makedirs(os.path.dirname(path), exist_ok=True)
     with open(path, "w") as f:
-        f.write(HEADER % (CLASS.get(obj, "dictionary"), obj) + body + "\n")
+        f.write(HEADER % (CLASS.get(obj, "volScalarField" if where == "0" else "dictionary"), obj) + body + "\n")
 
 
 def _entries(rows, width=0, notes=None):
@@ -67,12 +70,12 @@ def _block(name, lines, indent="    "):
 # ------------------------------------------------------------------ 0/
 
 def field(name, internal, boundary, align=False):
-    """Body of the initial field 0/<name> (U, p, voidage or T): the uniform internal value
+    """Body of the initial field 0/<name> (U, p, voidage, T or a mass fraction): the uniform internal value
     (text after 'uniform') and boundary = [(patch, its entries)], for example
     ("inlet", "type fixedValue; value uniform 1;").  align: patch names to one width."""
     w = max(len(patch) for patch, _ in boundary) if align else 0
     return "\ndimensions %s;\ninternalField uniform %s;\nboundaryField\n{\n%s}" % (
-        DIMENSIONS[name], internal, "".join("    %s { %s }\n" % (patch.ljust(w), bc) for patch, bc in boundary))
+        DIMENSIONS.get(name, "[0 0 0 0 0 0 0]"), internal, "".join("    %s { %s }\n" % (patch.ljust(w), bc) for patch, bc in boundary))
 
 
 # ------------------------------------------------------------------ constant/
@@ -82,13 +85,74 @@ def gravity(g):
     return "dimensions [0 1 -2 0 0 0 0];\nvalue %s;" % vector(g)
 
 
-def transport_properties(rho, mu, notes=None, cp=None, kappa=None):
-    """Constant gas density rho (kg/m^3) and dynamic viscosity mu (Pa s); with cp
-    (J/(kg K)) and kappa (W/(m K)) the gas energy equation is on (0/T needed)."""
-    rows = [("rho", rho), ("mu", mu)]
-    if cp is not None:
-        rows += [("energy", "on"), ("Cp", cp), ("kappa", kappa)]
-    return "densityModel constant;\n" + _entries(rows, notes=notes)
+def transport_properties(rho, mu, notes=None, energy=False):
+    """Constant gas density rho (kg/m^3) and dynamic viscosity mu (Pa s); energy=True:
+    the gas energy and composition are on, every gas property then comes from
+    thermophysicalProperties (rho and mu are not written)."""
+    if energy:
+        return "energy on;\n"
+    return "densityModel constant;\n" + _entries([("rho", rho), ("mu", mu)], notes=notes)
+
+
+# NASA 7-coefficient polynomials (J/(mol K) / R; 200-1000-5000 K) of the GRI-Mech 3.0
+# thermo data (Smith et al. 1999), published values; Sutherland coefficients of air
+# (As in Pa s / K^0.5, Ts in K) for both, as the data set gives no better for H2O.
+JANAF = {
+    "N2": dict(W=28.0134, high=(2.92664, 0.0014879768, -5.68476e-07, 1.0097038e-10, -6.753351e-15, -922.7977, 5.980528),
+               low=(3.298677, 0.0014082404, -3.963222e-06, 5.641515e-09, -2.444854e-12, -1020.8999, 3.950372)),
+    "H2O": dict(W=18.01528, high=(3.03399249, 0.00217691804, -1.64072518e-07, -9.7041987e-11, 1.68200992e-14,
+                                  -30004.2971, 4.9667701),
+                low=(4.19864056, -0.0020364341, 6.52040211e-06, -5.48797062e-09, 1.77197817e-12, -30293.7267,
+                     -0.849032208)),
+}
+SUTHERLAND_AIR = (1.458e-06, 110.4)
+
+
+def janaf_specie(name, p_ref=101325.0, Tlow=200.0, Thigh=5000.0, Tcommon=1000.0):
+    """A species entry of thermophysicalProperties from JANAF above: janaf thermo,
+    Sutherland transport (air's coefficients), incompressiblePerfectGas at p_ref (Pa)."""
+    d = JANAF[name]
+    return (name, [("specie", [("molWeight", d["W"])]),
+                   ("equationOfState", [("pRef", p_ref)]),
+                   ("thermodynamics", [("Tlow", Tlow), ("Thigh", Thigh), ("Tcommon", Tcommon),
+                                       ("highCpCoeffs", "(%s)" % " ".join("%.10g" % c for c in d["high"])),
+                                       ("lowCpCoeffs", "(%s)" % " ".join("%.10g" % c for c in d["low"]))]),
+                   ("transport", [("As", SUTHERLAND_AIR[0]), ("Ts", SUTHERLAND_AIR[1])])])
+
+
+def constant_specie(name, molar_mass, cp, mu, kappa, rho=None, p_ref=None):
+    """A species with constant cp (J/(kg K)), mu (Pa s) and kappa (W/(m K)): hConst
+    thermo, const transport (Pr = mu cp / kappa), and either a constant density rho
+    (kg/m^3, rhoConst) or an ideal gas at the thermodynamic pressure p_ref (Pa,
+    incompressiblePerfectGas); molar_mass in kg/mol."""
+    eos = [("rho", rho)] if rho is not None else [("pRef", p_ref)]
+    pr = mu * cp / kappa if kappa > 0 else 1e30
+    return (name, [("specie", [("molWeight", 1000.0 * molar_mass)]), ("equationOfState", eos),
+                   ("thermodynamics", [("Cp", cp), ("Hf", 0.0)]), ("transport", [("mu", mu), ("Pr", pr)])])
+
+
+def thermophysical_properties(species, constant=False, density="ideal", inert=None, schmidt=None):
+    """constant/thermophysicalProperties of xdemFoam (energy on): heRhoThermo with a
+    multiComponentMixture, sensible enthalpy; species: entries of janaf_specie or
+    constant_specie (constant=True: hConst/const, density 'ideal'
+    (incompressiblePerfectGas) or 'constant' (rhoConst)); inert: the specie closing
+    sum Y = 1 (needed with more than one); schmidt: Sc of the species diffusion."""
+    thermo = ("hConst", "const") if constant else ("janaf", "sutherland")
+    eos = "incompressiblePerfectGas" if density == "ideal" else "rhoConst"
+    text = ("thermoType\n{\n    type heRhoThermo;\n    mixture multiComponentMixture;\n    transport %s;\n"
+            "    thermo %s;\n    energy sensibleEnthalpy;\n    equationOfState %s;\n    specie specie;\n}\n"
+            % (thermo[1], thermo[0], eos))
+    text += "species (%s);\n" % " ".join(n for n, _ in species)
+    if inert:
+        text += "inertSpecie %s;\n" % inert
+    if schmidt is not None:
+        text += "schmidtNumber %s;\n" % value(schmidt)
+    for name, blocks in species:
+        text += "%s\n{\n" % name
+        for b, rows in blocks:
+            text += "    %s { %s }\n" % (b, " ".join("%s %s;" % (k, value(v)) for k, v in rows))
+        text += "}\n"
+    return text
 
 
 def coupling_properties(timeout, voidage_model="divided", shells=3, points_per_shell=10, smoothing_length=0.0,
@@ -159,7 +223,8 @@ def fv_solution(p_tolerance, u_tolerance, smoothing_tolerance, n_outer=1, n_corr
     """fvSolution of xdemFoam: PCG/DIC for p and the voidage smoothing, Gauss-Seidel for U
     (absolute tolerances), PIMPLE with n_outer outer and n_correctors pressure correctors;
     p_reference: pRefCell/pRefValue 0 (closed domains); relaxation: one factor for all
-    equations (none when None); t_tolerance: a PBiCGStab solver for the gas energy T."""
+    equations (none when None); t_tolerance: a PBiCGStab solver for the gas energy h and
+    the species Yi."""
     text = ("\nsolvers\n{\n"
             "    p { solver PCG; preconditioner DIC; tolerance %(p)s; relTol 0.01; }\n"
             "    pFinal { solver PCG; preconditioner DIC; tolerance %(p)s; relTol 0; }\n"
@@ -167,7 +232,8 @@ def fv_solution(p_tolerance, u_tolerance, smoothing_tolerance, n_outer=1, n_corr
             "    voidageSmoothing { solver PCG; preconditioner DIC; tolerance %(s)s; relTol 0; }\n%(T)s}\n"
             % dict(p=value(p_tolerance), U=value(u_tolerance), s=value(smoothing_tolerance),
                    T="" if t_tolerance is None else
-                   "    T { solver PBiCGStab; preconditioner DILU; tolerance %s; relTol 0; }\n" % value(t_tolerance)))
+                   "    \"(h|Yi)\" { solver PBiCGStab; preconditioner DILU; tolerance %s; relTol 0; }\n"
+                   % value(t_tolerance)))
     pimple = ["nOuterCorrectors %d;" % n_outer, "nCorrectors %d;" % n_correctors,
               "nNonOrthogonalCorrectors %d;" % n_non_orthogonal, "momentumPredictor yes;"]
     if p_reference:

@@ -188,7 +188,8 @@ class HeatBadInput(unittest.TestCase):
             xc.tail(os.path.join(case, "dem", "log.liggghts"), 20000)
 
     def test_dem_heat_without_cfd_energy(self):
-        log = self.run_bad("no-energy", edit_cfd=lambda t: t.replace("energy on;", "energy off;"))
+        log = self.run_bad("no-energy", edit_cfd=lambda t: t.replace(
+            "energy on;", "energy off;\ndensityModel constant;\nrho 1;\nmu 1.8e-5;"))
         self.assertIn("Tg:1,kappa:1,cp:1,heat:1", log)
         self.assertIn("switch the gas energy equation on", log)
 

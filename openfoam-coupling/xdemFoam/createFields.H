@@ -32,54 +32,93 @@ IOdictionary transportProperties
         IOobject::MUST_READ_IF_MODIFIED, IOobject::NO_WRITE
     )
 );
-// Gas energy (optional): temperature form with constant cp and conductivity.
+// Gas energy and composition (optional): OpenFOAM's reaction thermo from
+// constant/thermophysicalProperties (heRhoThermo, multiComponentMixture, sensible
+// enthalpy); rho, mu, kappa and cp then come from the thermo, not from this dictionary.
 const Switch energy(transportProperties.lookupOrDefault<Switch>("energy", false));
-autoPtr<volScalarField> Tptr;
-dimensionedScalar Cp("Cp", dimSpecificHeatCapacity, 0.0);
-dimensionedScalar kappa("kappa", dimPower/dimLength/dimTemperature, 0.0);
+autoPtr<rhoReactionThermo> thermoPtr;
+autoPtr<XDEM::densityModel> density;
+label inertIndex = -1;
+scalar schmidt = 1;
 if (energy)
 {
-    Cp.value() = transportProperties.get<scalar>("Cp");
-    kappa.value() = transportProperties.get<scalar>("kappa");
-    if (!(Cp.value() > 0) || !(kappa.value() >= 0))
+    for (const word key : {"Cp", "kappa", "rho", "mu", "densityModel"})
     {
-        FatalIOErrorInFunction(transportProperties)
-            << "energy on needs Cp > 0 (J/(kg K)) and kappa >= 0 (W/(m K)); got Cp = "
-            << Cp.value() << ", kappa = " << kappa.value() << exit(FatalIOError);
+        if (transportProperties.found(key))
+        {
+            FatalIOErrorInFunction(transportProperties)
+                << "'" << key << "' is not used with energy on: the gas properties come"
+                << " from constant/thermophysicalProperties (thermoType, species;"
+                << " transport, thermodynamics and equationOfState of each species)"
+                << exit(FatalIOError);
+        }
     }
-    Info<< "Reading field T (gas temperature, K): energy on, Cp " << Cp.value()
-        << " J/(kg K), kappa " << kappa.value() << " W/(m K)\n" << endl;
-    Tptr.reset
-    (
-        new volScalarField
-        (
-            IOobject("T", runTime.timeName(), mesh, IOobject::MUST_READ, IOobject::AUTO_WRITE),
-            mesh
-        )
-    );
-    Tptr().oldTime();
+    Info<< "Reading thermophysicalProperties (energy on)\n" << endl;
+    thermoPtr = rhoReactionThermo::New(mesh);
+    thermoPtr->validate(args.executable(), "h");
+    const basicSpecieMixture& mix = thermoPtr->composition();
+    const wordList& names = mix.species();
+    schmidt = thermoPtr->lookupOrDefault<scalar>("schmidtNumber", 1.0);
+    if (!(schmidt > 0))
+    {
+        FatalIOErrorInFunction(*thermoPtr)
+            << "schmidtNumber = " << schmidt << " must be > 0 (species diffusivity"
+            << " rho D = mu / schmidtNumber)" << exit(FatalIOError);
+    }
+    if (names.size() > 1)
+    {
+        const word inert(thermoPtr->get<word>("inertSpecie"));
+        inertIndex = mix.species().find(inert);
+        if (inertIndex < 0)
+        {
+            FatalIOErrorInFunction(*thermoPtr)
+                << "inertSpecie " << inert << " is not in the species list " << names
+                << exit(FatalIOError);
+        }
+    }
+    Info<< "xdemFoam: gas species " << names << ", inert specie "
+        << (inertIndex >= 0 ? names[inertIndex] : names[0]) << ", Schmidt number "
+        << schmidt << endl;
 }
-autoPtr<XDEM::densityModel> density(XDEM::densityModel::New(transportProperties, mesh));
+else
+{
+    density = XDEM::densityModel::New(transportProperties, mesh);
+}
 
 volScalarField rho
 (
     IOobject("rho", runTime.timeName(), mesh, IOobject::NO_READ, IOobject::AUTO_WRITE),
     mesh, dimensionedScalar("rho", dimDensity, 1.0)
 );
-density->correct(rho);
+if (energy)
+{
+    rho = thermoPtr->rho();
+}
+else
+{
+    density->correct(rho);
+}
 rho.oldTime();
 
-const scalar muValue(transportProperties.get<scalar>("mu"));
-if (!(muValue > 0))
-{
-    FatalIOErrorInFunction(transportProperties)
-        << "mu = " << muValue << " must be > 0 (Pa s)" << exit(FatalIOError);
-}
 volScalarField mu
 (
     IOobject("mu", runTime.timeName(), mesh, IOobject::NO_READ, IOobject::NO_WRITE),
-    mesh, dimensionedScalar("mu", dimDynamicViscosity, muValue)
+    mesh, dimensionedScalar("mu", dimDynamicViscosity, 1.0)
 );
+if (energy)
+{
+    mu = thermoPtr->mu();
+}
+else
+{
+    const scalar muValue(transportProperties.get<scalar>("mu"));
+    if (!(muValue > 0))
+    {
+        FatalIOErrorInFunction(transportProperties)
+            << "mu = " << muValue << " must be > 0 (Pa s)" << exit(FatalIOError);
+    }
+    mu = dimensionedScalar("mu", dimDynamicViscosity, muValue);
+}
 
 // eps*rho with its own old-time level (consistent with voidage.oldTime() and
 // rho.oldTime()), for the time-derivative correction of the face flux.

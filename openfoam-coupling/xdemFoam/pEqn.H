@@ -1,4 +1,5 @@
-// Pressure equation: continuity d(eps rho)/dt + div(phi) = 0 with
+// Pressure equation: continuity d(eps rho)/dt + div(phi) = S (the particles'
+// released gas, kg/(m^3 s)) with
 // phi = (eps rho)_f U_f . S and U = HbyA + rAU eps (rho g - grad p).
 volScalarField rAU(1.0/UEqn.A());
 surfaceScalarField epsRhof("epsRhof", fvc::interpolate(epsRho));
@@ -32,6 +33,8 @@ while (pimple.correctNonOrthogonal())
     fvScalarMatrix pEqn
     (
         fvc::ddt(voidage, rho) + fvc::div(phiHbyA) - fvm::laplacian(Dp, p)
+     ==
+        coupling.massSource()
     );
     pEqn.setReference(pRefCell, getRefCellValue(p, pRefCell));
     pEqn.solve(mesh.solver(p.select(pimple.finalInnerIter())));
@@ -43,7 +46,7 @@ while (pimple.correctNonOrthogonal())
 }
 
 {
-    volScalarField contErr(fvc::ddt(voidage, rho) + fvc::div(phi));
+    volScalarField contErr(fvc::ddt(voidage, rho) + fvc::div(phi) - coupling.massSource());
     const scalar rhoRef = gAverage(rho.primitiveField());
     const scalar sumLocalContErr =
         runTime.deltaTValue()*mag(contErr)().weightedAverage(mesh.V()).value()/rhoRef;

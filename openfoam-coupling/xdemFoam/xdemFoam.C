@@ -19,15 +19,18 @@ Description
 
         d(eps rho U)/dt + div(eps rho U U) - div(eps tau)
             = -eps grad p + eps rho g - Ksp U - Fexp
-        d(eps rho)/dt + div(eps rho U) = 0
+        d(eps rho)/dt + div(eps rho U) = sum_k S_k
 
-    and, with energy on (constant cp and kappa), the gas temperature
+    and, with energy on (OpenFOAM's reaction thermo, sensible enthalpy h), the
+    gas composition and energy
 
-        cp (d(eps rho T)/dt + div(eps rho U T)) - div(eps kappa grad T)
-            = -Hsp T + Hexp
+        d(eps rho Y_k)/dt + div(phi Y_k) - div(eps rho D grad Y_k) = S_k
+        d(eps rho h)/dt + div(phi h) - div(eps alpha_h grad h)
+            = -Hsp (T - Tp) + sum_k S_k h_k(T_release)
 
-    with Hsp = sum_i w_ic alphaA_i / V_c implicit and Hexp = sum_i w_ic
-    alphaA_i Tp_i / V_c explicit (alphaA from the DEM side's correlation).
+    with Hsp = sum_i w_ic alphaA_i / V_c (implicit, linearised in h), S_k the
+    particles' release of species k (also the mass source of continuity) and
+    alphaA from the DEM side's correlation.
 
     with U the interstitial velocity, eps the voidage from the particles,
     Ksp the implicit drag coefficient per volume and Fexp the explicit
@@ -45,6 +48,7 @@ Description
 #include "constrainHbyA.H"
 #include "particleCoupling.H"
 #include "densityModel.H"
+#include "rhoReactionThermo.H"
 
 int main(int argc, char *argv[])
 {
@@ -73,15 +77,21 @@ int main(int argc, char *argv[])
     #include "createFields.H"
 
     XDEM::particleCoupling coupling(mesh, voidage);
-    // Conduction coefficient eps kappa (registered: the energy balance reads it).
-    volScalarField epsKappa
+    // Conduction and diffusion coefficients eps alpha_h and eps rho D (registered:
+    // the balances in energy.dat and species.dat read them).
+    volScalarField epsAlpha
     (
-        IOobject("epsKappa", runTime.timeName(), mesh, IOobject::NO_READ, IOobject::NO_WRITE),
-        voidage*kappa
+        IOobject("epsAlpha", runTime.timeName(), mesh, IOobject::NO_READ, IOobject::NO_WRITE),
+        mesh, dimensionedScalar("epsAlpha", dimDynamicViscosity, 0.0)
+    );
+    volScalarField epsRhoD
+    (
+        IOobject("epsRhoD", runTime.timeName(), mesh, IOobject::NO_READ, IOobject::NO_WRITE),
+        mesh, dimensionedScalar("epsRhoD", dimDynamicViscosity, 0.0)
     );
     if (energy)
     {
-        coupling.setEnergy(Tptr(), Cp.value(), kappa.value());
+        coupling.setThermo(thermoPtr(), inertIndex);
     }
     FatalError.dontThrowExceptions();
     FatalIOError.dontThrowExceptions();
@@ -103,7 +113,16 @@ int main(int argc, char *argv[])
         Info<< "Time = " << runTime.timeName() << nl << endl;
 
         coupling.mapParticles();
-        density->correct(rho);
+        // rho (and mu) of the state at the start of the step, lagged one step (low Mach).
+        if (energy)
+        {
+            rho = thermoPtr->rho();
+            mu = thermoPtr->mu();
+        }
+        else
+        {
+            density->correct(rho);
+        }
         epsRho = voidage*rho;
         epsRho.oldTime() == voidage.oldTime()*rho.oldTime();
         coupling.sendSample(U, p, rho, mu);
@@ -120,7 +139,9 @@ int main(int argc, char *argv[])
         }
         if (energy)
         {
-            #include "TEqn.H"
+            rhoReactionThermo& thermo = thermoPtr();
+            #include "YEqn.H"
+            #include "EEqn.H"
         }
         tSolve += xdemWallSeconds() - t0;
 

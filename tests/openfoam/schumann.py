@@ -106,13 +106,12 @@ def write_case(case, p):
                 rows.append((k, (ix + 0.5) * s, (iy + 0.5) * s, (j + 0.5) * s, p["d"], p["rho_s"]))
                 k += 1
     P = np.array(rows)
-    energy = dict(T0=p["T0"], T_in=p["T_in"], cp=p["cp_g"], kappa=p["kappa_g"], scheme=p["scheme"])
+    # A constant-property gas (hConst, const transport); with molar_mass an ideal gas at
+    # p0 = 101325 Pa, rho from the gas temperature.  The mass flux G = rho(T_in) u_s is
+    # what Schumann's xi needs (run() sets rho_g to rho(T_in)).
+    energy = dict(T0=p["T0"], T_in=p["T_in"], cp=p["cp_g"], kappa=p["kappa_g"], scheme=p["scheme"],
+                  molar_mass=p.get("molar_mass"))
     transport = None
-    if p.get("molar_mass"):
-        # Ideal gas at p0 = 101325 Pa: rho from the gas temperature.  The mass flux
-        # G = rho(T_in) u_s is what Schumann's xi needs (run() sets rho_g to rho(T_in)).
-        transport = ("densityModel idealGas;\np0 101325;\nmolarMass %.17g;\nmu %.17g;\nenergy on;\nCp %.17g;\n"
-                     "kappa %.17g;\n" % (p["molar_mass"], p["mu_g"], p["cp_g"], p["kappa_g"]))
     # The bed fills the column from the inlet: inflow at the bed's voidage (interstitial
     # velocity), so the cell velocities are u_s / eps right from the first cell.
     cfd = dict(size=(W, W, L), cells=(1, 1, p["cells"]), U_in=p["u_s"] / p["eps"], inlet_voidage=p["eps"], dt=dt_f, end_time=(n_steps + 2) * dt_f,
@@ -231,7 +230,7 @@ def energy_balance(case, p, Ts):
     cells, parts, dem_heat = E[:n, 6], E[:n, 7], M[:n, 10]
     scale = max(np.abs(cells).max(), 1e-300)
     views = float(max(np.abs(cells - dem_heat).max(), np.abs(parts - dem_heat).max()) / scale)
-    gas_residual = float(np.abs(E[:n, 8]).max() / scale)
+    gas_residual = float(np.abs(E[:n, 9]).max() / scale)
     # DEM run: coupling steps 0 .. K-1 were applied in full (the last coupling's heat
     # belongs to a fluid step past the end of the DEM run).
     K = int(round(p["t_end"] / p["dt_fluid"]))

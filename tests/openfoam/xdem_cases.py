@@ -52,8 +52,11 @@ def write_cfd_case(cfd, size, cells, U_in, dt, end_time, write_interval=None, rh
     friction) or 'wall' (no slip).  decomposition: (nx, ny, nz) for the 'simple' method.
     inlet_voidage: voidage of the inflow (1: U_in is superficial; a bed's voidage when the
     bed fills the domain from the inlet, U_in interstitial, no voidage jump at the inlet).
-    energy: gas energy on, dict(T0 (K, initial), T_in (K, inlet), cp, kappa, scheme (div(phi,T)),
-    tolerance (T solver), walls (BC text of 'sides' unless symmetry, default adiabatic))."""
+    energy: gas energy on, dict(T0 (K, initial), T_in (K, inlet), scheme (div(phi,h) and
+    div(phi,Yi)), tolerance (h and Yi solver), walls (BC text of 'sides' unless symmetry,
+    default adiabatic), and either thermo (the text of thermophysicalProperties) with
+    species [(name, Y initial, Y inlet)], or cp, kappa (one constant-property gas 'gas'
+    of density rho, or an ideal gas of molar_mass (kg/mol) at p0 101325 Pa))."""
     if os.path.isdir(cfd):
         shutil.rmtree(cfd)
     x0, y0, z0 = origin
@@ -106,13 +109,29 @@ mergePatchPairs ();
     _write(cfd, "g", foamcase.gravity(gravity) + "\n")
     if energy:
         e_walls = "type symmetry;" if side_type == "symmetry" else energy.get("walls", "type zeroGradient;")
-        T_top = ("type inletOutlet; inletValue uniform %.17g; value uniform %.17g;" % (energy["T0"], energy["T0"])
-                 if top == "outlet" else "type zeroGradient;")
+        # Outlet: zero gradient (these cases have no backflow).  inletOutlet would map to
+        # the thermo's mixedEnergy, whose boundary value the energy balance does not see
+        # as the matrix did (measured: 0.3 % residual on the Schumann case).
+        T_top = "type zeroGradient;"
         _write(cfd, "T", foamcase.field("T", "%.17g" % energy["T0"], [
             ("bottom", "type fixedValue; value uniform %.17g;" % energy["T_in"]), ("top", T_top),
             ("sides", e_walls)]) + "\n")
-    _write(cfd, "transportProperties", transport or foamcase.transport_properties(
-        rho, mu, cp=energy["cp"] if energy else None, kappa=energy["kappa"] if energy else None))
+        if "thermo" in energy:
+            thermo, species = energy["thermo"], energy["species"]
+        else:
+            ideal = energy.get("molar_mass")
+            gas = foamcase.constant_specie("gas", ideal or 0.029, energy["cp"], mu, energy["kappa"],
+                                           rho=None if ideal else rho, p_ref=101325.0 if ideal else None)
+            thermo = foamcase.thermophysical_properties([gas], constant=True,
+                                                        density="ideal" if ideal else "constant")
+            species = [("gas", 1.0, 1.0)]
+        _write(cfd, "thermophysicalProperties", thermo)
+        for name, y0, y_in in species:
+            top_y = "type zeroGradient;"
+            _write(cfd, name, foamcase.field(name, "%.17g" % y0, [
+                ("bottom", "type fixedValue; value uniform %.17g;" % y_in), ("top", top_y),
+                ("sides", e_walls)]) + "\n")
+    _write(cfd, "transportProperties", transport or foamcase.transport_properties(rho, mu, energy=bool(energy)))
     _write(cfd, "couplingProperties", foamcase.coupling_properties(
         timeout, voidage_model=voidage_model, shells=shells, points_per_shell=points_per_shell,
         smoothing_length=smoothing_length, min_voidage=min_voidage, interpolation=interpolation))
@@ -126,8 +145,10 @@ mergePatchPairs ();
                                                      write_compression="off", functions=functions) + "\n")
     schemes = foamcase.FV_SCHEMES
     if energy:
+        sch = energy.get("scheme", "Gauss limitedLinear 1")
         schemes = schemes.replace("div(phi,U) Gauss limitedLinearV 1;", "div(phi,U) Gauss limitedLinearV 1; "
-                                  "div(phi,T) %s;" % energy.get("scheme", "Gauss limitedLinear 1"))
+                                  "div(phi,h) %s; div(phi,Yi) %s;" % (sch.replace("grad(T)", "grad(h)"),
+                                                                     sch.replace("grad(T)", "grad(Yi)")))
     _write(cfd, "fvSchemes", schemes)
     _write(cfd, "fvSolution", foamcase.fv_solution("%g" % p_tolerance, "1e-12", "1e-12", n_outer=n_outer,
                                                    n_correctors=n_correctors, p_reference=True,

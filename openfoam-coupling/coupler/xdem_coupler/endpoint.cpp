@@ -103,6 +103,7 @@ DemEndpoint::DemEndpoint(const DemConfig& cfg) : cfg_(cfg), cfd_dt_(0.0), closed
   hello["source_fields"] = format_layout(cfg.source_fields);
   hello["needs_sample"] = format_layout(cfg.needs_sample);
   hello["needs_update"] = format_layout(cfg.needs_update);
+  hello["species"] = format_names(cfg.species);
   send_one(*c0, text_message(kHello, hello), cfg.timeout, "HELLO");
   const Message w = receive_one(*c0, cfg.timeout, "WELCOME");
   if (w.type != kWelcome)
@@ -114,7 +115,11 @@ DemEndpoint::DemEndpoint(const DemConfig& cfg) : cfg_(cfg), cfd_dt_(0.0), closed
   sample_ = parse_layout(get_key(kv, "sample_fields", where));
   update_ = parse_layout(get_key(kv, "update_fields", where));
   const std::string session = get_key(kv, "session", where);
-  std::string miss = missing_fields(sample_, cfg.needs_sample) + missing_fields(update_, cfg.needs_update);
+  cfd_species_ = parse_names(kv.count("species") ? kv.at("species") : std::string());
+  Layout needs_sample = cfg.needs_sample;
+  if (!cfg.species.empty())
+    needs_sample = concat(needs_sample, species_sample_fields(static_cast<int>(cfd_species_.size())));
+  std::string miss = missing_fields(sample_, needs_sample) + missing_fields(update_, cfg.needs_update);
   if (!miss.empty()) throw CouplingError("the CFD side does not provide the fields " + miss);
   for (int r = 0; r < n; ++r) boxes_.push_back(parse_box(get_key(kv, "box." + std::to_string(r), where)));
   for (int r = 1; r < n; ++r) {
@@ -286,6 +291,7 @@ CfdEndpoint::CfdEndpoint(const CfdConfig& cfg, Collectives& coll)
       source_ = parse_layout(get_key(kv, "source_fields", where));
       const Layout needs_sample = parse_layout(get_key(kv, "needs_sample", where));
       const Layout needs_update = parse_layout(get_key(kv, "needs_update", where));
+      dem_species_ = parse_names(kv.count("species") ? kv.at("species") : std::string());
       for (std::size_t i = 1; i < hellos.size(); ++i)
         if (hellos[i].at("dt") != kv.at("dt") || hellos[i].at("every") != kv.at("every") ||
             hellos[i].at("particle_fields") != kv.at("particle_fields"))
@@ -318,6 +324,29 @@ CfdEndpoint::CfdEndpoint(const CfdConfig& cfg, Collectives& coll)
                        ? " (the DEM side couples heat: switch the gas energy equation on, transportProperties "
                          "'energy on', or drop heat_transfer from fix xdem/couple)"
                        : "");
+      // Released gas: every species of the DEM side must be one the CFD side solves, and
+      // the DEM side must send one mdot column per species it names.
+      sample_ = cfg.sample_fields;
+      if (problem.empty() && !dem_species_.empty()) {
+        std::string absent;
+        for (std::size_t i = 0; i < dem_species_.size(); ++i)
+          if (std::find(cfg.species.begin(), cfg.species.end(), dem_species_[i]) == cfg.species.end())
+            absent += (absent.empty() ? "" : ",") + dem_species_[i];
+        const int n = static_cast<int>(dem_species_.size());
+        if (cfg.species.empty())
+          problem = "the DEM side releases the gas species " + format_names(dem_species_) +
+                    " but this CFD case solves no gas composition (xdemFoam: transportProperties 'energy on' "
+                    "with the species in constant/thermophysicalProperties), or drop 'species' from fix xdem/couple";
+        else if (!absent.empty())
+          problem = "the gas species " + absent + " released by the DEM side (its species: " +
+                    format_names(dem_species_) + ") are not in the CFD species list (" + format_names(cfg.species) +
+                    "): add them to 'species' in constant/thermophysicalProperties with their thermo";
+        else if (!(miss = missing_fields(source_, species_source_fields(n))).empty())
+          problem = "the DEM side names " + std::to_string(n) + " released species (" + format_names(dem_species_) +
+                    ") but does not send the source fields " + miss + " (one kg/s column per species, in that order)";
+        else
+          sample_ = concat(sample_, species_sample_fields(static_cast<int>(cfg.species.size())));
+      }
       if (!problem.empty()) throw CouplingError(problem);
       KeyValues w;
       w["side"] = "cfd";
@@ -326,7 +355,8 @@ CfdEndpoint::CfdEndpoint(const CfdConfig& cfg, Collectives& coll)
       w["session"] = session;
       w["dt"] = num(cfg.dt);
       w["time"] = num(cfg.time);
-      w["sample_fields"] = format_layout(cfg.sample_fields);
+      w["sample_fields"] = format_layout(sample_);
+      w["species"] = format_names(cfg.species);
       w["update_fields"] = format_layout(cfg.update_fields);
       for (int r = 0; r < ranks_; ++r) {
         const std::string& t = table[r];
@@ -337,7 +367,8 @@ CfdEndpoint::CfdEndpoint(const CfdConfig& cfg, Collectives& coll)
       const Message welcome = text_message(kWelcome, w);
       for (int m = 0; m < M; ++m) send_one(*slots[m], welcome, cfg.timeout, "WELCOME");
       verdict = "ok\n" + std::to_string(M) + "\n" + session + "\n" + std::to_string(every_) + "\n" + num(dem_dt_) +
-                "\n" + format_layout(particle_) + "\n" + format_layout(source_) + "\n" + dem_program_;
+                "\n" + format_layout(particle_) + "\n" + format_layout(source_) + "\n" + format_layout(sample_) +
+                "\n" + format_names(dem_species_) + "\n" + dem_program_;
     } catch (const CouplingError& e) {
       verdict = std::string("error\n") + e.what();
       const Message err = error_message(cfg, e.what());
@@ -371,6 +402,10 @@ CfdEndpoint::CfdEndpoint(const CfdConfig& cfg, Collectives& coll)
   particle_ = parse_layout(line);
   std::getline(vs, line);
   source_ = parse_layout(line);
+  std::getline(vs, line);
+  sample_ = parse_layout(line);
+  std::getline(vs, line);
+  dem_species_ = parse_names(line);
   std::getline(vs, dem_program_);
 
   if (rank_ != 0) {
@@ -451,7 +486,7 @@ void CfdEndpoint::send_blocks(int type, std::uint32_t step, double time, const s
 }
 
 void CfdEndpoint::send_sample(std::uint32_t step, double time, const std::vector<Block>& blocks) {
-  send_blocks(kSample, step, time, blocks, layout_columns(cfg_.sample_fields));
+  send_blocks(kSample, step, time, blocks, layout_columns(sample_));
 }
 
 void CfdEndpoint::send_update(std::uint32_t step, double time, const std::vector<Block>& blocks) {

@@ -54,6 +54,7 @@ struct DemConfig {
   Layout source_fields;      // what the DEM sends in SOURCES
   Layout needs_sample;       // fields the DEM needs in SAMPLE
   Layout needs_update;       // fields the DEM needs in UPDATE
+  std::vector<std::string> species;  // released gas species, in the order of the mdot columns
   DemConfig() : port(0), timeout(120.0), rank(0), ranks(1), dt(0.0), every(1), time(0.0) {}
 };
 
@@ -68,6 +69,8 @@ class DemEndpoint {
   const Layout& sample_layout() const { return sample_; }
   const Layout& update_layout() const { return update_; }
   double cfd_dt() const { return cfd_dt_; }
+  // The CFD side's gas species (order of the SAMPLE Y columns; empty: none solved).
+  const std::vector<std::string>& cfd_species() const { return cfd_species_; }
 
   // Phase 1 and 3: one block per CFD rank (rows may be 0).
   void send_particles(std::uint32_t step, double time, const std::vector<Block>& blocks);
@@ -93,6 +96,7 @@ class DemEndpoint {
   std::vector<Box> boxes_;
   Layout sample_, update_;
   double cfd_dt_;
+  std::vector<std::string> cfd_species_;
   std::vector<std::uint32_t> sent_rows_;
   bool closed_;
 };
@@ -132,6 +136,7 @@ struct CfdConfig {
   std::string program;
   Layout sample_fields, update_fields;  // what the CFD sends
   Layout needs_particle, needs_source;  // what the CFD needs
+  std::vector<std::string> species;     // gas species the CFD solves (empty: none)
   CfdConfig() : port(0), timeout(120.0), dt(0.0), time(0.0) {
     for (int i = 0; i < 3; ++i) box.lo[i] = box.hi[i] = 0.0;
   }
@@ -147,6 +152,10 @@ class CfdEndpoint {
   int dem_ranks() const { return static_cast<int>(peers_.size()); }
   const Layout& particle_layout() const { return particle_; }
   const Layout& source_layout() const { return source_; }
+  // SAMPLE as sent: the configured fields, plus the species fields if the DEM releases gas.
+  const Layout& sample_layout() const { return sample_; }
+  // The DEM side's released species (order of its mdot columns; each in cfg.species).
+  const std::vector<std::string>& dem_species() const { return dem_species_; }
   int every() const { return every_; }
   double dem_dt() const { return dem_dt_; }
   const std::string& dem_program() const { return dem_program_; }
@@ -170,7 +179,8 @@ class CfdEndpoint {
   CfdConfig cfg_;
   int rank_, ranks_;
   PeerSet peers_;  // index = DEM rank
-  Layout particle_, source_;
+  Layout particle_, source_, sample_;
+  std::vector<std::string> dem_species_;
   int every_;
   double dem_dt_;
   std::string dem_program_;

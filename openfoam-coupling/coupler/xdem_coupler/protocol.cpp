@@ -204,6 +204,26 @@ Layout heat_sample_fields() { return make("Tg:1,kappa:1,cp:1"); }
 Layout heat_source_fields() { return make("alphaA:1"); }
 Layout heat_update_fields() { return make("heat:1"); }
 
+Layout species_source_fields(int n) {
+  return make(("mdot:" + std::to_string(n) + ",hrel:1").c_str());
+}
+Layout species_sample_fields(int n_cfd) { return make(("Y:" + std::to_string(n_cfd) + ",pg:1").c_str()); }
+
+std::string format_names(const std::vector<std::string>& names) {
+  std::string s;
+  for (std::size_t i = 0; i < names.size(); ++i) s += (i ? "," : "") + names[i];
+  return s;
+}
+
+std::vector<std::string> parse_names(const std::string& text) {
+  std::vector<std::string> out;
+  std::stringstream ss(text);
+  std::string item;
+  while (std::getline(ss, item, ','))
+    if (!item.empty()) out.push_back(item);
+  return out;
+}
+
 Layout concat(const Layout& a, const Layout& b) {
   Layout out(a);
   out.insert(out.end(), b.begin(), b.end());

@@ -18,7 +18,8 @@ namespace coupling {
 // Bumped on any incompatible change of framing, handshake keys or the meaning
 // of a standard field. Adding a new optional field name does not bump it.
 // 2: heat exchange fields (heat_*_fields below).
-const std::uint16_t kProtocolVersion = 2;
+// 3: released gas species: the species lists in HELLO/WELCOME and the species fields.
+const std::uint16_t kProtocolVersion = 3;
 // First four bytes of every message: 'X' 'D' 'E' 'M'.
 const std::uint32_t kMagic = 0x4D454458u;
 const char* const kUnits = "SI";  // m, kg, s, N, Pa, K
@@ -107,6 +108,16 @@ Layout heat_particle_fields();  // Tp:1 (K, particle surface temperature)
 Layout heat_sample_fields();    // Tg:1 (sum w T_gas, K) kappa:1 (W/(m K)) cp:1 (J/(kg K)), sum w x value
 Layout heat_source_fields();    // alphaA:1 (W/K, heat-transfer conductance alpha x surface)
 Layout heat_update_fields();    // heat:1 (W into the particle, sum w alphaA (T_gas^n+1 - Tp))
+// Released gas (version 3), when the DEM side declares species (HELLO key `species`, the
+// names in the order of its mdot columns): SOURCES mdot:n (kg/s per species) and hrel:1
+// (W, their sensible enthalpy referred to 298.15 K); the CFD side then appends to SAMPLE
+// Y:n_cfd (sum w Y, in the order of its species list, WELCOME key `species`) and pg:1
+// (sum w p, Pa).
+Layout species_source_fields(int n);       // mdot:n hrel:1
+Layout species_sample_fields(int n_cfd);   // Y:n_cfd pg:1
+// "a,b,c" <-> {"a","b","c"} (species lists of the handshake; empty text: none).
+std::string format_names(const std::vector<std::string>& names);
+std::vector<std::string> parse_names(const std::string& text);
 // a + b (column order: a's fields, then b's).
 Layout concat(const Layout& a, const Layout& b);
 

@@ -102,9 +102,28 @@ Foam::XDEM::particleCoupling::particleCoupling
         IOobject("Hexp", mesh.time().timeName(), mesh),
         mesh, dimensionedScalar("zero", dimPower/dimVolume, 0.0)
     ),
-    T_(nullptr),
-    Cp_(0),
-    kappa_(0),
+    Tlin_
+    (
+        IOobject("Tlin", mesh.time().timeName(), mesh),
+        mesh, dimensionedScalar("zero", dimTemperature, 0.0)
+    ),
+    Cplin_
+    (
+        IOobject("Cplin", mesh.time().timeName(), mesh),
+        mesh, dimensionedScalar("one", dimSpecificHeatCapacity, 1.0)
+    ),
+    Sm_
+    (
+        IOobject("releasedMass", mesh.time().timeName(), mesh),
+        mesh, dimensionedScalar("zero", dimDensity/dimTime, 0.0)
+    ),
+    Hrel_
+    (
+        IOobject("releasedEnthalpy", mesh.time().timeName(), mesh),
+        mesh, dimensionedScalar("zero", dimPower/dimVolume, 0.0)
+    ),
+    thermo_(nullptr),
+    inert_(-1),
     step_(0),
     stepStartTime_(0),
     couplingStartTime_(mesh.time().value()),
@@ -113,6 +132,7 @@ Foam::XDEM::particleCoupling::particleCoupling
     tWaitParticles_(0), tWaitSources_(0),
     particleSteps_(0),
     energyBalance_(0),
+    speciesBalance_(0),
     lastMappedVolume_(0), lastParticleVolume_(0), lastSolidVolume_(0)
 {
     if (!(minVoidage_ > 0 && minVoidage_ < 1))
@@ -157,16 +177,26 @@ Foam::XDEM::particleCoupling::particleCoupling
 }
 
 
-void Foam::XDEM::particleCoupling::setEnergy
-(
-    const volScalarField& T,
-    scalar Cp,
-    scalar kappa
-)
+void Foam::XDEM::particleCoupling::setThermo(rhoReactionThermo& thermo, label inert)
 {
-    T_ = &T;
-    Cp_ = Cp;
-    kappa_ = kappa;
+    thermo_ = &thermo;
+    inert_ = inert;
+    const wordList& names = thermo.composition().species();
+    Sk_.setSize(names.size());
+    cfg_.species.clear();
+    forAll(names, k)
+    {
+        Sk_.set
+        (
+            k,
+            new volScalarField
+            (
+                IOobject("released:" + names[k], mesh_.time().timeName(), mesh_),
+                mesh_, dimensionedScalar("zero", dimDensity/dimTime, 0.0)
+            )
+        );
+        cfg_.species.push_back(names[k]);
+    }
     // The DEM side must couple heat: Tp and alphaA in, Tg, kappa, cp and heat out.
     cfg_.sample_fields = cpl::concat(cpl::standard_sample_fields(), cpl::heat_sample_fields());
     cfg_.update_fields = cpl::concat(cpl::standard_update_fields(), cpl::heat_update_fields());
@@ -271,6 +301,17 @@ void Foam::XDEM::particleCoupling::connect()
     sK_ = cpl::layout_offset(sl, "K", 1);
     sR_ = cpl::layout_offset(sl, "R", 3);
     sA_ = cpl::layout_offset(sl, "alphaA", 1);
+    sMdot_ = cpl::layout_offset(sl, "mdot");   // with released species (checked by the coupler)
+    sHrel_ = cpl::layout_offset(sl, "hrel", 1);
+    demToCfd_.clear();
+    if (thermo_)
+    {
+        const wordList& names = thermo_->composition().species();
+        for (const std::string& g : endpoint_->dem_species())
+        {
+            demToCfd_.push_back(names.find(word(g)));   // present: the coupler checked it
+        }
+    }
 
     Info<< "xdemFoam: coupled to " << endpoint_->dem_ranks() << " DEM rank(s) of "
         << endpoint_->dem_program().c_str() << "; " << endpoint_->every()
@@ -292,16 +333,30 @@ void Foam::XDEM::particleCoupling::connect()
             << "# step time(end of step) Sx Sy Sz (N, momentum source of the"
             << " fluid from the particles) particleSteps mappedSolidVolume"
             << " particleVolume minVoidage solidVolume(after smoothing and bound)" << nl;
-        if (T_)
+        if (thermo_)
         {
             energyFile_.reset(new OFstream(dir/"energy.dat"));
             energyFile_().precision(17);
             energyFile_()
-                << "# step time(end of step) Hgas_old Hgas_new (J, cp sum V eps rho T)"
+                << "# step time(end of step) Hgas_old Hgas_new (J, sum V eps rho h)"
                 << " advectedOut conductedIn (W, through the boundary)"
                 << " heatToParticles_cells (W, sum V (Hsp T - Hexp))"
                 << " heatToParticles_particles (W, sum of the heats sent to the particles)"
-                << " residual (W, (Hnew - Hold)/dt + out - in + heat)" << nl;
+                << " releasedEnthalpy (W, into the gas)"
+                << " residual (W, (Hnew - Hold)/dt + out - in + heat - released)" << nl;
+            speciesFile_.reset(new OFstream(dir/"species.dat"));
+            speciesFile_().precision(17);
+            speciesFile_()
+                << "# per coupling step: step time(end of step); gas: mass_old mass_new (kg,"
+                << " sum V eps rho) outflow (kg/s, through the boundary) released (kg/s)"
+                << " residual (kg/s, (new - old)/dt + outflow - released); then per species";
+            for (const word& n : thermo_->composition().species())
+            {
+                speciesFile_() << ' ' << n;
+            }
+            speciesFile_()
+                << " the same five columns (mass of the species in the gas, outflow by"
+                << " advection and diffusion, release)" << nl;
         }
     }
 }
@@ -561,11 +616,19 @@ void Foam::XDEM::particleCoupling::sendSample
         Ui.reset(new interpolationCellPoint<vector>(U));
         ei.reset(new interpolationCellPoint<scalar>(eps_));
     }
-    const cpl::Layout& sl = cfg_.sample_fields;
+    const cpl::Layout& sl = endpoint_->sample_layout();
     const int cols = cpl::layout_columns(sl);
     const int pcols = cpl::layout_columns(endpoint_->particle_layout());
     const int oT = cpl::layout_offset(sl, "Tg"), oKap = cpl::layout_offset(sl, "kappa");
     const int oCp = cpl::layout_offset(sl, "cp");
+    const int oY = cpl::layout_offset(sl, "Y"), oPg = cpl::layout_offset(sl, "pg", 1);
+    // Gas properties at the start of the step, from the thermo.
+    tmp<volScalarField> tKappa, tCp;
+    if (thermo_)
+    {
+        tKappa = thermo_->kappa();
+        tCp = thermo_->Cp();
+    }
     const int oW = cpl::layout_offset(sl, "weight"), oE = cpl::layout_offset(sl, "eps");
     const int oU = cpl::layout_offset(sl, "U"), oG = cpl::layout_offset(sl, "gradp");
     const int oRho = cpl::layout_offset(sl, "rho"), oMu = cpl::layout_offset(sl, "mu");
@@ -593,11 +656,17 @@ void Foam::XDEM::particleCoupling::sendSample
                 }
                 s[oRho] += w*rho[c];
                 s[oMu] += w*mu[c];
-                if (T_)
+                if (thermo_)
                 {
-                    s[oT] += w*(*T_)[c];
-                    s[oKap] += w*kappa_;
-                    s[oCp] += w*Cp_;
+                    s[oT] += w*thermo_->T()[c];
+                    s[oKap] += w*tKappa()[c];
+                    s[oCp] += w*tCp()[c];
+                }
+                if (oY >= 0)
+                {
+                    const PtrList<volScalarField>& Y = thermo_->composition().Y();
+                    forAll(Y, j) s[oY + j] += w*Y[j][c];
+                    s[oPg] += w*p[c];
                 }
             }
             const label c = in.centre[i];
@@ -654,6 +723,15 @@ void Foam::XDEM::particleCoupling::receiveSources()
     scalarField& He = Hexp_.primitiveFieldRef();
     H = 0;
     He = 0;
+    Sm_.primitiveFieldRef() = 0;
+    Hrel_.primitiveFieldRef() = 0;
+    forAll(Sk_, k) Sk_[k].primitiveFieldRef() = 0;
+    // Sensible enthalpy of each species at the particle side's reference state.
+    std::vector<scalar> hRef(demToCfd_.size());
+    for (size_t g = 0; g < demToCfd_.size(); ++g)
+    {
+        hRef[g] = thermo_->composition().Hs(demToCfd_[g], 101325.0, 298.15);
+    }
     const int pcols = cpl::layout_columns(endpoint_->particle_layout());
     const scalarField& V = mesh_.V();
     for (size_t m = 0; m < in_.size(); ++m)
@@ -670,7 +748,24 @@ void Foam::XDEM::particleCoupling::receiveSources()
                 K[c] += in.frac[k]*Ki/V[c];
                 F[c] += in.frac[k]*Ri/V[c];
             }
-            if (T_)
+            if (!demToCfd_.empty())
+            {
+                // Released gas: mass per species and its enthalpy (with the reference shift).
+                scalar h = s[sHrel_];
+                for (size_t g = 0; g < demToCfd_.size(); ++g) h += s[sMdot_ + g]*hRef[g];
+                for (label k = in.start[i]; k < in.start[i + 1]; ++k)
+                {
+                    const label c = in.cells[k];
+                    const scalar wv = in.frac[k]/V[c];
+                    for (size_t g = 0; g < demToCfd_.size(); ++g)
+                    {
+                        Sk_[demToCfd_[g]].primitiveFieldRef()[c] += wv*s[sMdot_ + g];
+                        Sm_.primitiveFieldRef()[c] += wv*s[sMdot_ + g];
+                    }
+                    Hrel_.primitiveFieldRef()[c] += wv*h;
+                }
+            }
+            if (thermo_)
             {
                 const scalar Ai = s[sA_];
                 const scalar Tp = in.block.data[size_t(i)*pcols + pTp_];
@@ -703,11 +798,15 @@ Foam::tmp<Foam::fvVectorMatrix> Foam::XDEM::particleCoupling::momentumSource
 
 Foam::tmp<Foam::fvScalarMatrix> Foam::XDEM::particleCoupling::heatSource
 (
-    volScalarField& T
-) const
+    volScalarField& he
+)
 {
-    // Gas source = -sum_i w_ic alphaA_i (T_c - Tp_i) / V_c: implicit in T_c.
-    return -fvm::Sp(Hsp_, T) + Hexp_;
+    // Gas source = -sum_i w_ic alphaA_i (T_c - Tp_i) / V_c, implicit in h through
+    // T_c = Tlin_c + h_c/cp*_c (linearised about the state before the solve; exact
+    // for a constant cp); sendUpdate() gives the particles the same T_c.
+    Cplin_ = thermo_->Cp();
+    Tlin_ = thermo_->T() - he/Cplin_;
+    return -fvm::Sp(Hsp_/Cplin_, he) - Hsp_*Tlin_ + Hexp_ + Hrel_;
 }
 
 
@@ -738,6 +837,7 @@ void Foam::XDEM::particleCoupling::sendUpdate
     const int cols = cpl::layout_columns(ul);
     const int oU = cpl::layout_offset(ul, "U"), oG = cpl::layout_offset(ul, "gradp");
     const int oQ = cpl::layout_offset(ul, "heat");
+    const volScalarField* hePtr = thermo_ ? &thermo_->he() : nullptr;
     const int pcols = cpl::layout_columns(endpoint_->particle_layout());
     const int scols = cpl::layout_columns(endpoint_->source_layout());
     scalar heatToParticles = 0;   // the particles' view: sum of the heats sent
@@ -760,7 +860,7 @@ void Foam::XDEM::particleCoupling::sendUpdate
                     s[oG + j] += w*gradp[c][j];
                 }
             }
-            if (T_)
+            if (thermo_)
             {
                 // The same T_c^{n+1}, weights and alphaA as the implicit gas sink.
                 const scalar Ai = src_[m].data[size_t(i)*scols + sA_];
@@ -768,7 +868,8 @@ void Foam::XDEM::particleCoupling::sendUpdate
                 scalar q = 0;
                 for (label k = in.start[i]; k < in.start[i + 1]; ++k)
                 {
-                    q += in.frac[k]*Ai*((*T_)[in.cells[k]] - Tp);
+                    const label c = in.cells[k];
+                    q += in.frac[k]*Ai*(Tlin_[c] + (*hePtr)[c]/Cplin_[c] - Tp);
                 }
                 s[oQ] = q;
                 heatToParticles += q;
@@ -776,7 +877,11 @@ void Foam::XDEM::particleCoupling::sendUpdate
         }
     }
     const vector S = totalMomentumSource(U);
-    if (T_) writeEnergyBalance(heatToParticles);
+    if (thermo_)
+    {
+        writeEnergyBalance(heatToParticles);
+        writeSpeciesBalance();
+    }
     tUpdate_ += wallSeconds() - t0;
     try
     {
@@ -800,56 +905,135 @@ void Foam::XDEM::particleCoupling::sendUpdate
 }
 
 
+Foam::scalar Foam::XDEM::particleCoupling::boundaryOutflow
+(
+    const volScalarField& f,
+    const volScalarField& diffusivity,
+    scalar& gross
+) const
+{
+    // What phi carries out through the domain boundary minus what diffusion brings
+    // in (processor faces are inside the domain); gross: the sum of the face flows'
+    // magnitudes (the scale of a relative residual).
+    const surfaceScalarField& phi = mesh_.lookupObject<surfaceScalarField>("phi");
+    scalar out = 0;
+    gross = 0;
+    forAll(phi.boundaryField(), patchi)
+    {
+        const fvPatchScalarField& fb = f.boundaryField()[patchi];
+        if (fb.coupled()) continue;
+        const scalarField face
+        (
+            phi.boundaryField()[patchi]*fb
+          - diffusivity.boundaryField()[patchi]*fb.snGrad()*mesh_.magSf().boundaryField()[patchi]
+        );
+        out += sum(face);
+        gross += sum(mag(face));
+    }
+    reduce(out, sumOp<scalar>());
+    reduce(gross, sumOp<scalar>());
+    return out;
+}
+
+
 void Foam::XDEM::particleCoupling::writeEnergyBalance(const scalar heatToParticlesLocal)
 {
-    // Gas enthalpy cp eps rho T before and after the step (Euler: the terms
-    // fvm::ddt(voidage, rho, T) uses), what crossed the boundary and what went
-    // to the particles; the residual is the linear solver's.
-    const volScalarField& T = *T_;
+    // Gas enthalpy eps rho h before and after the step (Euler: the terms
+    // fvm::ddt(voidage, rho, h) uses), what crossed the boundary, what went to the
+    // particles and what the released gas brought; the residual is the solver's.
+    const volScalarField& h = thermo_->he();
     const volScalarField& rho = mesh_.lookupObject<volScalarField>("rho");
     const surfaceScalarField& phi = mesh_.lookupObject<surfaceScalarField>("phi");
-    const volScalarField& epsKappa = mesh_.lookupObject<volScalarField>("epsKappa");
+    const volScalarField& epsAlpha = mesh_.lookupObject<volScalarField>("epsAlpha");
     const scalarField& V = mesh_.V();
     const scalar dt = mesh_.time().deltaTValue();
-    const scalar Hold = Cp_*gSum
+    const scalar Hold = gSum
     (
         V*eps_.oldTime().primitiveField()*rho.oldTime().primitiveField()
-       *T.oldTime().primitiveField()
+       *h.oldTime().primitiveField()
     );
-    const scalar Hnew = Cp_*gSum
-    (
-        V*eps_.primitiveField()*rho.primitiveField()*T.primitiveField()
-    );
+    const scalar Hnew = gSum(V*eps_.primitiveField()*rho.primitiveField()*h.primitiveField());
     scalar out = 0, in = 0;
     forAll(phi.boundaryField(), patchi)
     {
-        const fvPatchScalarField& Tb = T.boundaryField()[patchi];
-        if (Tb.coupled()) continue;   // processor faces are inside the domain
-        out += Cp_*sum(phi.boundaryField()[patchi]*Tb);
+        const fvPatchScalarField& hb = h.boundaryField()[patchi];
+        if (hb.coupled()) continue;   // processor faces are inside the domain
+        out += sum(phi.boundaryField()[patchi]*hb);
         in += sum
         (
-            epsKappa.boundaryField()[patchi]*Tb.snGrad()
+            epsAlpha.boundaryField()[patchi]*hb.snGrad()
            *mesh_.magSf().boundaryField()[patchi]
         );
     }
     reduce(out, sumOp<scalar>());
     reduce(in, sumOp<scalar>());
-    const scalar heatCells = gSum
-    (
-        V*(Hsp_.primitiveField()*T.primitiveField() - Hexp_.primitiveField())
-    );
+    const scalarField Tnew(Tlin_.primitiveField() + h.primitiveField()/Cplin_.primitiveField());
+    const scalar heatCells = gSum(V*(Hsp_.primitiveField()*Tnew - Hexp_.primitiveField()));
+    const scalar released = gSum(V*Hrel_.primitiveField());
     scalar heatParticles = heatToParticlesLocal;
     reduce(heatParticles, sumOp<scalar>());
-    const scalar residual = (Hnew - Hold)/dt + out - in + heatCells;
-    const scalar scale = mag(heatCells) + mag(out) + mag(in) + mag(Hnew - Hold)/dt;
+    const scalar residual = (Hnew - Hold)/dt + out - in + heatCells - released;
+    const scalar scale =
+        mag(heatCells) + mag(out) + mag(in) + mag(Hnew - Hold)/dt + mag(released);
     if (scale > 0) energyBalance_ = max(energyBalance_, mag(residual)/scale);
     if (energyFile_.valid())
     {
         energyFile_()
             << step_ << ' ' << mesh_.time().value() << ' ' << Hold << ' ' << Hnew << ' '
             << out << ' ' << in << ' ' << heatCells << ' ' << heatParticles << ' '
-            << residual << nl;
+            << released << ' ' << residual << nl;
         energyFile_().flush();
+    }
+}
+
+
+void Foam::XDEM::particleCoupling::writeSpeciesBalance()
+{
+    // Gas mass and each species' mass eps rho Y before and after the step, what left
+    // through the boundary (advection, diffusion), what the particles released.
+    const volScalarField& rho = mesh_.lookupObject<volScalarField>("rho");
+    const surfaceScalarField& phi = mesh_.lookupObject<surfaceScalarField>("phi");
+    const volScalarField& epsRhoD = mesh_.lookupObject<volScalarField>("epsRhoD");
+    const scalarField& V = mesh_.V();
+    const scalar dt = mesh_.time().deltaTValue();
+    const scalarField mOld(V*eps_.oldTime().primitiveField()*rho.oldTime().primitiveField());
+    const scalarField mNew(V*eps_.primitiveField()*rho.primitiveField());
+    scalar out = 0, gross = 0;
+    forAll(phi.boundaryField(), patchi)
+    {
+        if (eps_.boundaryField()[patchi].coupled()) continue;
+        out += sum(phi.boundaryField()[patchi]);
+        gross += sum(mag(phi.boundaryField()[patchi]));
+    }
+    reduce(out, sumOp<scalar>());
+    reduce(gross, sumOp<scalar>());
+    const scalar Mold = gSum(mOld), Mnew = gSum(mNew), rel = gSum(V*Sm_.primitiveField());
+    scalar worst = mag((Mnew - Mold)/dt + out - rel)
+        /max(gross + mag(rel) + mag(Mnew - Mold)/dt, VSMALL);
+    OStringStream line;
+    line.precision(17);
+    line<< step_ << ' ' << mesh_.time().value() << ' ' << Mold << ' ' << Mnew << ' '
+        << out << ' ' << rel << ' ' << (Mnew - Mold)/dt + out - rel;
+    const PtrList<volScalarField>& Y = thermo_->composition().Y();
+    forAll(Y, k)
+    {
+        const scalar yOld = gSum(mOld*Y[k].oldTime().primitiveField());
+        const scalar yNew = gSum(mNew*Y[k].primitiveField());
+        scalar yGross = 0;
+        const scalar yOut = boundaryOutflow(Y[k], epsRhoD, yGross);
+        const scalar yRel = gSum(V*Sk_[k].primitiveField());
+        const scalar r = (yNew - yOld)/dt + yOut - yRel;
+        line<< ' ' << yOld << ' ' << yNew << ' ' << yOut << ' ' << yRel << ' ' << r;
+        if (k != inert_)
+        {
+            worst = max(worst, mag(r)/max(yGross + mag(yRel) + mag(yNew - yOld)/dt, VSMALL));
+        }
+    }
+    speciesBalance_ = max(speciesBalance_, worst);
+    if (speciesFile_.valid())
+    {
+        speciesFile_() << line.str().c_str() << nl;
+        speciesFile_().flush();
     }
 }
 
@@ -885,10 +1069,12 @@ void Foam::XDEM::particleCoupling::report() const
         << "    wall time (s, slowest rank): mapping+voidage " << tMap
         << ", sampling " << tSample << ", deposit " << tDeposit
         << ", update " << tUpdate << ", waiting for the DEM side " << tWait << nl;
-    if (T_)
+    if (thermo_)
     {
         Info<< "    gas energy balance: largest |residual| / |terms| over the run "
-            << energyBalance_ << nl;
+            << energyBalance_ << nl
+            << "    gas mass and species balance (inert specie excepted): largest"
+            << " |residual| / |terms| over the run " << speciesBalance_ << nl;
     }
     Info<< endl;
 }

@@ -17,9 +17,17 @@ Description
     same weights w_ic this class used, and the fluid receives
     -sum_i w_ic (K_i U_c^{n+1} + R_i) / V_c, i.e. -sum_i F_i in total.
 
-    Heat (energy on): the gas loses sum_i w_ic alphaA_i (T_c^{n+1} - Tp_i) / V_c
-    (implicit in T_c), and particle i receives
-    Q_i = alphaA_i sum_c w_ic (T_c^{n+1} - Tp_i), the same sum.
+    Heat (energy on): the gas loses sum_i w_ic alphaA_i (T_c^{n+1} - Tp_i) / V_c,
+    implicit in the enthalpy through T_c^{n+1} = T*_c + (h_c^{n+1} - h*_c)/cp*_c
+    (the state * before the solve), and particle i receives
+    Q_i = alphaA_i sum_c w_ic (T_c^{n+1} - Tp_i) with the same linearised T_c^{n+1}:
+    the same sum to round-off (exact T for a constant cp).
+
+    Species (the DEM side declares released species): particle i's release
+    mdot_ik (kg/s) goes to cell c as w_ic mdot_ik / V_c into Y_k and into
+    continuity, its enthalpy H_i (W, sensible, referred to 298.15 K on the particle
+    side) into the energy as w_ic (H_i + sum_k mdot_ik h_k(298.15 K)) / V_c, h_k the
+    thermo's sensible enthalpy, so both sides use the same reference state.
 
     Dictionary constant/couplingProperties: see openfoam-coupling/doc/xdemFoam.md.
 
@@ -32,6 +40,7 @@ Description
 #include "OFstream.H"
 #include "voidageModel.H"
 #include "smoothingModel.H"
+#include "rhoReactionThermo.H"
 
 #include "xdem_coupler/endpoint.h"
 
@@ -83,10 +92,16 @@ class particleCoupling
     volVectorField Fexp_;      // explicit remainder per volume (N/m^3)
     volScalarField Hsp_;       // implicit heat-exchange coefficient per volume (W/(m^3 K))
     volScalarField Hexp_;      // its explicit part sum w alphaA Tp / V (W/m^3)
+    volScalarField Tlin_;      // T* - h*/cp* of the linearisation T = Tlin + h/cp* (K)
+    volScalarField Cplin_;     // cp* (J/(kg K))
+    volScalarField Sm_;        // released gas, all species (kg/(m^3 s))
+    volScalarField Hrel_;      // enthalpy of the released gas (W/m^3)
+    PtrList<volScalarField> Sk_;   // released gas per species of the thermo (kg/(m^3 s))
 
-    // Gas energy (setEnergy): temperature field, constant cp and conductivity.
-    const volScalarField* T_;
-    scalar Cp_, kappa_;
+    // Gas energy and composition (setThermo).
+    rhoReactionThermo* thermo_;
+    label inert_;
+    std::vector<label> demToCfd_;   // the DEM side's released species -> thermo species
 
     cpl::CfdConfig cfg_;       // listening address, timeout, time step, fields
     std::unique_ptr<cpl::Collectives> collectives_;
@@ -100,20 +115,29 @@ class particleCoupling
     bool firstMapping_;
 
     // Column offsets in the negotiated layouts.
-    int pId_, pX_, pV_, pD_, pShare_, pNew_, pTp_, sK_, sR_, sA_;
+    int pId_, pX_, pV_, pD_, pShare_, pNew_, pTp_, sK_, sR_, sA_, sMdot_, sHrel_;
 
     autoPtr<OFstream> momentumFile_;
     autoPtr<OFstream> energyFile_;
+    autoPtr<OFstream> speciesFile_;
 
     // Statistics (wall seconds, this rank).
     double tMap_, tSample_, tDeposit_, tUpdate_, tWaitParticles_, tWaitSources_;
     label particleSteps_;
     scalar energyBalance_;      // largest |gas energy residual| / |heat exchanged| so far
+    scalar speciesBalance_;     // the same for the gas mass and the non-inert species
     scalar lastMappedVolume_, lastParticleVolume_, lastSolidVolume_;
 
     void fail(const std::string& what);
     // energy.dat line of this step (collective).
     void writeEnergyBalance(scalar heatToParticles);
+    // species.dat line of this step: gas mass and every species (collective).
+    void writeSpeciesBalance();
+    // Outflow minus diffusive inflow through the domain boundary of phi*f (kg/s or W).
+    scalar boundaryOutflow
+    (
+        const volScalarField& f, const volScalarField& diffusivity, scalar& gross
+    ) const;
     void renormalise();
 
     // Where and how long this side listens, from couplingProperties (defaults if absent).
@@ -131,9 +155,9 @@ public:
     // rank that connects, for up to the coupling timeout), so it stops at once.
     static void refuseDemSide(const Time& runTime, const std::string& why);
 
-    //- Couple heat: T the gas temperature, cp (J/(kg K)) and conductivity
-    //  kappa (W/(m K)) of the gas; before connect().
-    void setEnergy(const volScalarField& T, scalar Cp, scalar kappa);
+    //- Couple heat and species with the gas thermo (inert: the index of the
+    //  specie closing sum Y = 1, -1 for a single specie); before connect().
+    void setThermo(rhoReactionThermo& thermo, label inert);
 
     //- Phase 1 at the current (old) time. False: the DEM side finished.
     bool receiveParticles();
@@ -149,8 +173,12 @@ public:
     void receiveSources();
     //- Particle momentum source of the fluid: -Ksp U - Fexp.
     tmp<fvVectorMatrix> momentumSource(volVectorField& U) const;
-    //- Particle heat source of the gas: -Hsp T + Hexp (W/m^3).
-    tmp<fvScalarMatrix> heatSource(volScalarField& T) const;
+    //- Particle heat and released enthalpy into the gas enthalpy h (W/m^3):
+    //  -Hsp (Tlin + h/cp*) + Hexp + Hrel, linearised about the current state.
+    tmp<fvScalarMatrix> heatSource(volScalarField& he);
+    //- Released mass of thermo species k and of all species (kg/(m^3 s)).
+    const volScalarField& speciesSource(label k) const { return Sk_[k]; }
+    const volScalarField& massSource() const { return Sm_; }
     //- Phase 4: fluid state after the step (and the heat of each particle);
     //  logs the momentum and, with energy, the gas energy balance (uses the
     //  registered fields epsRho, phi and epsKappa of the step).

@@ -1,0 +1,17 @@
+// Gas energy, sensible enthalpy h of the thermo:
+//   d(eps rho h)/dt + div(phi h) - div(eps alpha_h grad h) = particle heat + released enthalpy
+// conservative (energy.dat closes to the solver's tolerance); solved once per fluid
+// step with the final mass flux, then the thermo gives T (and later rho, mu, ...).
+{
+    volScalarField& he = thermo.he();
+    epsAlpha = voidage*thermo.alphahe();
+    fvScalarMatrix EEqn
+    (
+        fvm::ddt(voidage, rho, he) + fvm::div(phi, he)
+      - fvm::laplacian(epsAlpha, he)
+     ==
+        coupling.heatSource(he)
+    );
+    EEqn.solve();
+    thermo.correct();
+}
