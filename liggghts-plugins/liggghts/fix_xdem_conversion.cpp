@@ -460,6 +460,8 @@ void FixXdemConversion::thermal_update(double interval) {
       }
       conv_totals_[ngas_] += c_q[i];
       conv_totals_[ngas_ + 1] += c_h[i];
+      for (int g = 0; g < ngas_; ++g) rows_[i][col_unsent() + g] += c_gas[std::size_t(i) * ngas_ + g];
+      rows_[i][col_unsent() + ngas_] += c_h[i];
       last_pore_steps_ += c_pore[i];
       o[CONV_MASS] = c_m[i];
       if (npore_) o[CONV_NFIXED + ngas_] = c_held[i];
@@ -671,6 +673,24 @@ double FixXdemConversion::compute_vector(int n) {
     return all[1] > 0.0 ? all[0] / all[1] : 0.0;
   }
   return 0.0;
+}
+
+std::vector<std::string> FixXdemConversion::gas_names() const {
+  std::vector<std::string> names;
+  if (!converting_) return names;
+  const xdem::Mechanism& m = solver_->mechanism();
+  for (int g = 0; g < ngas_; ++g) names.push_back(m.species()[m.gases()[g]].name);
+  return names;
+}
+
+void FixXdemConversion::take_release(int i, double* mass, double& enthalpy) {
+  double* u = &rows_[i][col_unsent()];
+  for (int g = 0; g < ngas_; ++g) {
+    mass[g] = u[g];
+    u[g] = 0.0;
+  }
+  enthalpy = u[ngas_];
+  u[ngas_] = 0.0;
 }
 
 double FixXdemConversion::memory_usage() { return double(atom->nmax) * width() * sizeof(double); }

@@ -48,6 +48,13 @@ class FixXdemConversion : public FixPerAtomRows {
   // atom i acts on between two updates: the whole particle if it was lumped in the last
   // update, else its outer cell.
   double exchange_capacity(int i) const;
+  // Released gas handed to a CFD coupling (fix xdem/couple species yes): the mechanism's
+  // gas names (order of the release columns), and what local atom i released since the
+  // last take_release (kg per gas into mass[0 .. ngas-1], J of sensible enthalpy referred
+  // to 298.15 K into enthalpy), which is then zeroed: every kg is handed over once.
+  bool converting() const { return converting_; }
+  std::vector<std::string> gas_names() const;
+  void take_release(int i, double* mass, double& enthalpy);
 
  private:
   // A load of the case (constant or variable) as evaluated here: equal- or atom-style v_name.
@@ -82,7 +89,9 @@ class FixXdemConversion : public FixPerAtomRows {
   int col_pore() const { return col_blowing() + 1; }                // cells x npore_ pore-gas partial densities
   // Radius and mass the fix last saw or set (0: not yet): a change made by another command is refused.
   int col_seen() const { return col_esurf() + 3 + (converting_ ? cells_ * ncond_ + 1 + cells_ * npore_ : 0); }
-  int width() const { return col_seen() + 2; }
+  // Released gas not yet taken by a coupling: ngas masses (kg) and their enthalpy (J).
+  int col_unsent() const { return col_seen() + 2; }
+  int width() const { return col_unsent() + (converting_ ? ngas_ + 1 : 0); }
 
   int cells_;
   int every_;

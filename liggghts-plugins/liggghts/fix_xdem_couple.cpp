@@ -51,8 +51,9 @@ cpl::Layout FixXdemCouple::particle_layout() const {
 }
 
 cpl::Layout FixXdemCouple::source_layout() const {
-  return heat_ != Heat::Off ? cpl::concat(cpl::standard_source_fields(), cpl::heat_source_fields())
-                            : cpl::standard_source_fields();
+  cpl::Layout l = heat_ != Heat::Off ? cpl::concat(cpl::standard_source_fields(), cpl::heat_source_fields())
+                                     : cpl::standard_source_fields();
+  return species_ ? cpl::concat(l, cpl::species_source_fields(int(gas_names_.size()))) : l;
 }
 
 FixXdemCouple::FixXdemCouple(LAMMPS* lmp, int narg, char** arg)
@@ -69,6 +70,7 @@ FixXdemCouple::FixXdemCouple(LAMMPS* lmp, int narg, char** arg)
       heat_alpha_(-1.0),
       fix_temp_(nullptr),
       fix_heatflux_(nullptr),
+      species_(false),
       momentum_fp_(nullptr),
       origin_step_(-1),
       last_coupled_step_(-1),
@@ -101,6 +103,7 @@ FixXdemCouple::FixXdemCouple(LAMMPS* lmp, int narg, char** arg)
   keys.add("momentum_file", K::text);
   keys.add("heat_transfer", K::choice).preset("none").choices = {"none", "ranz_marshall", "gunn", "constant"};
   keys.add("heat_transfer_coefficient", K::number, "W/(m2 K)").at_least(0.0).at_most(1e12).need("heat_transfer");
+  keys.add("species", K::yes_no).preset(0);
   try {
     std::size_t pos = 0;
     const xdem::KeyValues kv = keys.read(keys.split(std::vector<std::string>(arg + 3, arg + narg), pos));
@@ -122,6 +125,7 @@ FixXdemCouple::FixXdemCouple(LAMMPS* lmp, int narg, char** arg)
     else if (ht != "none" && xdem::gas_heat_transfer_from_name(ht.c_str(), heat_law_))
       heat_ = Heat::Correlation;
     if (kv.has("heat_transfer_coefficient")) heat_alpha_ = kv.number("heat_transfer_coefficient");
+    species_ = kv.flag("species");
   } catch (const std::invalid_argument& e) {
     error->fix_error(FLERR, this, e.what());
   }
@@ -133,6 +137,9 @@ FixXdemCouple::FixXdemCouple(LAMMPS* lmp, int narg, char** arg)
     error->fix_error(FLERR, this, "heat_transfer_coefficient is only used with heat_transfer constant");
   if (heat_ != Heat::Off && !two_way_)
     error->fix_error(FLERR, this, "heat_transfer needs two_way yes (the gas side computes the particles' heat)");
+  if (species_ && heat_ == Heat::Off)
+    error->fix_error(FLERR, this,
+                     "species yes needs a heat_transfer model (the released gas carries enthalpy into the gas energy)");
 
   peratom_flag = 1;
   size_peratom_cols = NCOL;
@@ -194,6 +201,16 @@ void FixXdemCouple::init() {
     heat_limited_ = 0;
     heat_rate_max_ = 0.0;
   }
+  if (species_) {
+    if (!conversion_ || !conversion_->converting() || conversion_->gas_names().empty())
+      error->fix_error(FLERR, this,
+                       "species yes needs fix xdem/conversion with a mechanism that releases gas (keyword "
+                       "mechanism); its gases are sent to the CFD side");
+    const std::vector<std::string> names = conversion_->gas_names();
+    if (endpoint_ && names != gas_names_)
+      error->fix_error(FLERR, this, "the mechanism's gas species changed while coupled");
+    gas_names_ = names;
+  }
 }
 
 // Heat capacity (J/K) the coupled heat acts on while it is held, and how long it is held (s):
@@ -228,6 +245,7 @@ void FixXdemCouple::connect() {
     cfg.needs_sample = cpl::concat(cfg.needs_sample, cpl::heat_sample_fields());
     cfg.needs_update = cpl::concat(cfg.needs_update, cpl::heat_update_fields());
   }
+  if (species_) cfg.species = gas_names_;
   if (comm->me == 0 && screen)
     fprintf(screen, "fix xdem/couple: connecting to the CFD side (%s, timeout %g s)\n",
             address_file_.empty() ? (host_ + ":" + std::to_string(port_)).c_str() : address_file_.c_str(),
@@ -243,11 +261,12 @@ void FixXdemCouple::connect() {
     char buf[512];
     snprintf(buf, sizeof buf,
              "fix xdem/couple: coupled to %d CFD rank(s); fluid step %g s = %d x %g s; drag %s, pressure gradient "
-             "%s, %s coupling; heat transfer %s; coupling starts at DEM step " BIGINT_FORMAT " (time %g s)\n",
+             "%s, %s coupling; heat transfer %s; released species %s; coupling starts at DEM step " BIGINT_FORMAT
+             " (time %g s)\n",
              endpoint_->cfd_ranks(), endpoint_->cfd_dt(), every_, dt_, xdem::drag_law_name(law_),
              pressure_gradient_ ? "yes" : "no", two_way_ ? "two-way" : "one-way",
              heat_ == Heat::Off ? "none" : heat_ == Heat::Constant ? "constant" : xdem::gas_heat_transfer_name(heat_law_),
-             origin_step_, update->atime + (update->ntimestep - update->atimestep) * update->dt);
+             species_ ? cpl::format_names(gas_names_).c_str() : "none", origin_step_, update->atime + (update->ntimestep - update->atimestep) * update->dt);
     if (screen) fputs(buf, screen);
     if (logfile) fputs(buf, logfile);
     if (!momentum_file_.empty()) {
@@ -255,8 +274,9 @@ void FixXdemCouple::connect() {
       if (!momentum_fp_) error->one(FLERR, ("fix xdem/couple: cannot open momentum_file " + momentum_file_).c_str());
       fprintf(momentum_fp_,
               "# step time(end of fluid step, s since coupling start) Fdx Fdy Fdz (N, drag on all particles) "
-              "Fpx Fpy Fpz (N, pressure-gradient force) coupled outside%s\n",
-              heat_ != Heat::Off ? " heat (W, into all particles)" : "");
+              "Fpx Fpy Fpz (N, pressure-gradient force) coupled outside%s%s\n",
+              heat_ != Heat::Off ? " heat (W, into all particles)" : "",
+              species_ ? " released (kg/s, gas sent for this fluid step) released_enthalpy (W)" : "");
     }
   }
 }
@@ -371,9 +391,10 @@ void FixXdemCouple::couple() {
   const int oUa = cpl::layout_offset(sl, "U_at", 3);
   const int oTg = cpl::layout_offset(sl, "Tg", 1), oKap = cpl::layout_offset(sl, "kappa", 1);
   const int oCp = cpl::layout_offset(sl, "cp", 1);
+  const int oPg = cpl::layout_offset(sl, "pg", 1);
 
   // Sums over the CFD ranks of their weighted partial values, per atom.
-  enum { A_W, A_EPS, A_UX, A_UY, A_UZ, A_RHO, A_MU, A_FOUND, A_EPSAT, A_UAX, A_UAY, A_UAZ, A_KAP, A_CP, A_TG, NA };
+  enum { A_W, A_EPS, A_UX, A_UY, A_UZ, A_RHO, A_MU, A_FOUND, A_EPSAT, A_UAX, A_UAY, A_UAZ, A_KAP, A_CP, A_TG, A_PG, NA };
   std::vector<double> acc(size_t(nlocal) * NA, 0.0);
   for (int r = 0; r < N; ++r)
     for (size_t k = 0; k < sent[r].size(); ++k) {
@@ -389,6 +410,7 @@ void FixXdemCouple::couple() {
         a[A_CP] += s[oCp];
         a[A_TG] += s[oTg];
       }
+      if (oPg >= 0) a[A_PG] += s[oPg];
       if (s[oF] > 0.5 && a[A_FOUND] < 0.5) {  // centre values from the lowest CFD rank that holds the centre
         a[A_FOUND] = 1.0;
         a[A_EPSAT] = s[oEa];
@@ -409,7 +431,7 @@ void FixXdemCouple::couple() {
     if (!(a[A_W] > 0.0)) {  // not in the fluid mesh: no fluid force
       ++outside;
       for (int k = 0; k < C_SEEN; ++k) st[k] = 0.0;
-      st[C_Q] = st[C_ALPHA] = st[C_TG] = 0.0;
+      st[C_Q] = st[C_ALPHA] = st[C_TG] = st[C_PG] = 0.0;
       st[C_EPS] = 1.0;
       continue;
     }
@@ -492,7 +514,26 @@ void FixXdemCouple::couple() {
       }
       rows_[i][C_ALPHA] = alpha;
       rows_[i][C_TG] = a[A_TG] / W;
+      if (oPg >= 0) rows_[i][C_PG] = a[A_PG] / W;
     }
+
+  // Released gas since the last coupling step (conversion fix), as rates over the coming
+  // fluid step: the gas receives every kg the particles released exactly once.
+  const int ng = int(gas_names_.size());
+  std::vector<double> release;  // per coupled particle: ng kg/s, then W
+  double released[2] = {0.0, 0.0};
+  if (species_) {
+    release.assign(size_t(nlocal) * (ng + 1), 0.0);
+    for (size_t q = 0; q < idx.size(); ++q) {
+      const int i = idx[q];
+      if (!(atom->mask[i] & group->bitmask[conversion_->igroup])) continue;
+      double* r = &release[size_t(i) * (ng + 1)];
+      conversion_->take_release(i, r, r[ng]);
+      for (int g = 0; g <= ng; ++g) r[g] /= dtf;
+      for (int g = 0; g < ng; ++g) released[0] += r[g];
+      released[1] += r[ng];
+    }
+  }
 
   if (heat_limited_ && !warned_heat_) {
     char buf[256];
@@ -508,6 +549,7 @@ void FixXdemCouple::couple() {
   const cpl::Layout srcl = source_layout();
   const int rc = cpl::layout_columns(srcl);
   const int oA = cpl::layout_offset(srcl, "alphaA", 1);
+  const int oM = species_ ? cpl::layout_offset(srcl, "mdot", ng) : -1;
   std::vector<cpl::Block> src(N), upd;
   for (int r = 0; r < N; ++r) {
     src[r].rows = blocks[r].rows;
@@ -518,6 +560,8 @@ void FixXdemCouple::couple() {
       src[r].data[k * rc] = K[i];
       for (int j = 0; j < 3; ++j) src[r].data[k * rc + 1 + j] = R[3 * i + j];
       if (oA >= 0) src[r].data[k * rc + oA] = alphaA[i];
+      if (oM >= 0)  // mdot:ng then hrel:1
+        for (int g = 0; g <= ng; ++g) src[r].data[k * rc + oM + g] = release[size_t(i) * (ng + 1) + g];
     }
   }
   try {
@@ -542,7 +586,7 @@ void FixXdemCouple::couple() {
       if (qQ >= 0) a[6] += s[qQ];
     }
 
-  double sums[9] = {0, 0, 0, 0, 0, 0, 0, 0, 0};
+  double sums[11] = {0, 0, 0, 0, 0, 0, 0, 0, 0, released[0], released[1]};
   double min_eps = 1.0;
   for (size_t q = 0; q < idx.size(); ++q) {
     const int i = idx[q];
@@ -562,8 +606,8 @@ void FixXdemCouple::couple() {
   }
   sums[6] = double(idx.size());
   sums[7] = double(outside);
-  double g[9];
-  MPI_Allreduce(sums, g, 9, MPI_DOUBLE, MPI_SUM, world);
+  double g[11];
+  MPI_Allreduce(sums, g, 11, MPI_DOUBLE, MPI_SUM, world);
   double gmin = 1.0;
   MPI_Allreduce(&min_eps, &gmin, 1, MPI_DOUBLE, MPI_MIN, world);
   for (int k = 0; k < 6; ++k) results_[k] = g[k];
@@ -571,6 +615,8 @@ void FixXdemCouple::couple() {
   results_[V_NOUTSIDE] = g[7];
   results_[V_MINEPS] = gmin;
   results_[V_HEAT] = g[8];
+  results_[V_MDOT] = g[9];
+  results_[V_HREL] = g[10];
   particle_steps_ += long(idx.size());
 
   for (int i = 0; i < nlocal; ++i)
@@ -586,6 +632,7 @@ void FixXdemCouple::couple() {
     fprintf(momentum_fp_, "%u %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.0f %.0f", step, time + dtf, g[0], g[1],
             g[2], g[3], g[4], g[5], g[6], g[7]);
     if (heat_ != Heat::Off) fprintf(momentum_fp_, " %.17g", g[8]);
+    if (species_) fprintf(momentum_fp_, " %.17g %.17g", g[9], g[10]);
     fputc('\n', momentum_fp_);
     fflush(momentum_fp_);
   }

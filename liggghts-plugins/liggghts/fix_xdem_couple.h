@@ -51,7 +51,8 @@ class FixXdemCouple : public FixPerAtomRows {
   // inserted: the CFD side then keeps its volume out of d(eps)/dt).
   // Heat: C_Q heat into the particle (W), held like the forces; C_ALPHA its alpha
   // (W/(m^2 K)); C_TG the gas temperature over its cells before the fluid step (K).
-  enum { C_FDX, C_FDY, C_FDZ, C_FPX, C_FPY, C_FPZ, C_EPS, C_UX, C_UY, C_UZ, C_SEEN, C_Q, C_ALPHA, C_TG, NCOL };
+  // Species: C_PG the gas pressure over its cells (Pa, xdemFoam's p).
+  enum { C_FDX, C_FDY, C_FDZ, C_FPX, C_FPY, C_FPZ, C_EPS, C_UX, C_UY, C_UZ, C_SEEN, C_Q, C_ALPHA, C_TG, C_PG, NCOL };
   xdem::coupling::Layout particle_layout() const;
   xdem::coupling::Layout source_layout() const;
 
@@ -66,6 +67,9 @@ class FixXdemCouple : public FixPerAtomRows {
   xdem::GasHeatTransfer heat_law_;
   double heat_alpha_;
   class FixPropertyAtom *fix_temp_, *fix_heatflux_;
+  // Released gas (species yes): the conversion fix's gases, sent as kg/s with their enthalpy.
+  bool species_;
+  std::vector<std::string> gas_names_;
   std::string momentum_file_;
   FILE* momentum_fp_;
 
@@ -75,7 +79,7 @@ class FixXdemCouple : public FixPerAtomRows {
   double dt_;
 
   // Global results of the last coupling step (see compute_vector).
-  enum { V_FD = 0, V_FP = 3, V_NCOUPLED = 6, V_NOUTSIDE, V_STEPS, V_MINEPS, V_WALL, V_BYTES, V_HEAT, NVEC };
+  enum { V_FD = 0, V_FP = 3, V_NCOUPLED = 6, V_NOUTSIDE, V_STEPS, V_MINEPS, V_WALL, V_BYTES, V_HEAT, V_MDOT, V_HREL, NVEC };
   double results_[NVEC];
   double wall_total_, wait_total_;
   long long particle_steps_;
