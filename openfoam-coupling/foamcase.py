@@ -232,8 +232,11 @@ def fv_solution(p_tolerance, u_tolerance, smoothing_tolerance, n_outer=1, n_corr
             "    voidageSmoothing { solver PCG; preconditioner DIC; tolerance %(s)s; relTol 0; }\n%(T)s}\n"
             % dict(p=value(p_tolerance), U=value(u_tolerance), s=value(smoothing_tolerance),
                    T="" if t_tolerance is None else
-                   "    \"(h|Yi)\" { solver PBiCGStab; preconditioner DILU; tolerance %s; relTol 0; }\n"
-                   % value(t_tolerance)))
+                   "    h { solver PBiCGStab; preconditioner DILU; tolerance %(t)s; relTol 0; }\n"
+                   # symmetric Gauss-Seidel for the species: PBiCGStab breaks down ("solution
+                   # singularity") on a rank where a species is still zero everywhere
+                   "    Yi { solver smoothSolver; smoother symGaussSeidel; tolerance %(t)s; relTol 0; "
+                   "maxIter 1000; }\n" % dict(t=value(t_tolerance))))
     pimple = ["nOuterCorrectors %d;" % n_outer, "nCorrectors %d;" % n_correctors,
               "nNonOrthogonalCorrectors %d;" % n_non_orthogonal, "momentumPredictor yes;"]
     if p_reference:

@@ -104,6 +104,7 @@ FixXdemCouple::FixXdemCouple(LAMMPS* lmp, int narg, char** arg)
   keys.add("heat_transfer", K::choice).preset("none").choices = {"none", "ranz_marshall", "gunn", "constant"};
   keys.add("heat_transfer_coefficient", K::number, "W/(m2 K)").at_least(0.0).at_most(1e12).need("heat_transfer");
   keys.add("species", K::yes_no).preset(0);
+  keys.add("species_name", K::text).repeat().need("species");
   try {
     std::size_t pos = 0;
     const xdem::KeyValues kv = keys.read(keys.split(std::vector<std::string>(arg + 3, arg + narg), pos));
@@ -126,6 +127,13 @@ FixXdemCouple::FixXdemCouple(LAMMPS* lmp, int narg, char** arg)
       heat_ = Heat::Correlation;
     if (kv.has("heat_transfer_coefficient")) heat_alpha_ = kv.number("heat_transfer_coefficient");
     species_ = kv.flag("species");
+    for (const std::string& w : kv.words("species_name")) {
+      const std::size_t c = w.find(':');
+      if (c == 0 || c == std::string::npos || c + 1 == w.size() || w.find(':', c + 1) != std::string::npos)
+        throw xdem::KeyError("keyword 'species_name' = '" + w +
+                             "' must be MECHANISM_GAS:CFD_SPECIES, e.g. species_name vapour:H2O");
+      species_names_.emplace_back(w.substr(0, c), w.substr(c + 1));
+    }
   } catch (const std::invalid_argument& e) {
     error->fix_error(FLERR, this, e.what());
   }
@@ -206,7 +214,17 @@ void FixXdemCouple::init() {
       error->fix_error(FLERR, this,
                        "species yes needs fix xdem/conversion with a mechanism that releases gas (keyword "
                        "mechanism); its gases are sent to the CFD side");
-    const std::vector<std::string> names = conversion_->gas_names();
+    const std::vector<std::string> mech = conversion_->gas_names();
+    std::vector<std::string> names = mech;
+    for (const auto& m : species_names_) {
+      const auto it = std::find(mech.begin(), mech.end(), m.first);
+      if (it == mech.end())
+        error->fix_error(FLERR, this,
+                         ("species_name " + m.first + ":" + m.second + ": '" + m.first +
+                          "' is not a gas of the mechanism (its gases: " + cpl::format_names(mech) + ")")
+                             .c_str());
+      names[it - mech.begin()] = m.second;
+    }
     if (endpoint_ && names != gas_names_)
       error->fix_error(FLERR, this, "the mechanism's gas species changed while coupled");
     gas_names_ = names;

@@ -69,7 +69,8 @@ class FixXdemCouple : public FixPerAtomRows {
   class FixPropertyAtom *fix_temp_, *fix_heatflux_;
   // Released gas (species yes): the conversion fix's gases, sent as kg/s with their enthalpy.
   bool species_;
-  std::vector<std::string> gas_names_;
+  std::vector<std::string> gas_names_;                               // as sent: CFD names
+  std::vector<std::pair<std::string, std::string>> species_names_;   // species_name MECH:CFD
   std::string momentum_file_;
   FILE* momentum_fp_;
 

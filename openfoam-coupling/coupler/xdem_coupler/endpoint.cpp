@@ -307,23 +307,6 @@ CfdEndpoint::CfdEndpoint(const CfdConfig& cfg, Collectives& coll)
         problem = "the DEM time " + num(t_dem) + " s differs from the fluid start time " + num(cfg.time) +
                   " s; start both at the same time (startTime / reset_timestep)";
       std::string miss;
-      if (problem.empty() && !(miss = missing_fields(particle_, cfg.needs_particle)).empty())
-        problem = "the DEM side does not send the particle fields " + miss +
-                  (miss.find("Tp:1") != std::string::npos
-                       ? " (xdemFoam solves the gas energy: give fix xdem/couple a heat_transfer model, or "
-                         "switch the energy equation off)"
-                       : "");
-      if (problem.empty() && !(miss = missing_fields(source_, cfg.needs_source)).empty())
-        problem = "the DEM side does not send the source fields " + miss;
-      const std::string miss_sample = missing_fields(cfg.sample_fields, needs_sample);
-      const std::string miss_update = missing_fields(cfg.update_fields, needs_update);
-      if (problem.empty() &&
-          !(miss = miss_sample + (miss_sample.empty() || miss_update.empty() ? "" : ",") + miss_update).empty())
-        problem = "the DEM side needs fluid fields this solver does not provide: " + miss +
-                  (miss.find("Tg:1") != std::string::npos || miss.find("heat:1") != std::string::npos
-                       ? " (the DEM side couples heat: switch the gas energy equation on, transportProperties "
-                         "'energy on', or drop heat_transfer from fix xdem/couple)"
-                       : "");
       // Released gas: every species of the DEM side must be one the CFD side solves, and
       // the DEM side must send one mdot column per species it names.
       sample_ = cfg.sample_fields;
@@ -347,6 +330,23 @@ CfdEndpoint::CfdEndpoint(const CfdConfig& cfg, Collectives& coll)
         else
           sample_ = concat(sample_, species_sample_fields(static_cast<int>(cfg.species.size())));
       }
+      if (problem.empty() && !(miss = missing_fields(particle_, cfg.needs_particle)).empty())
+        problem = "the DEM side does not send the particle fields " + miss +
+                  (miss.find("Tp:1") != std::string::npos
+                       ? " (xdemFoam solves the gas energy: give fix xdem/couple a heat_transfer model, or "
+                         "switch the energy equation off)"
+                       : "");
+      if (problem.empty() && !(miss = missing_fields(source_, cfg.needs_source)).empty())
+        problem = "the DEM side does not send the source fields " + miss;
+      const std::string miss_sample = missing_fields(cfg.sample_fields, needs_sample);
+      const std::string miss_update = missing_fields(cfg.update_fields, needs_update);
+      if (problem.empty() &&
+          !(miss = miss_sample + (miss_sample.empty() || miss_update.empty() ? "" : ",") + miss_update).empty())
+        problem = "the DEM side needs fluid fields this solver does not provide: " + miss +
+                  (miss.find("Tg:1") != std::string::npos || miss.find("heat:1") != std::string::npos
+                       ? " (the DEM side couples heat: switch the gas energy equation on, transportProperties "
+                         "'energy on', or drop heat_transfer from fix xdem/couple)"
+                       : "");
       if (!problem.empty()) throw CouplingError(problem);
       KeyValues w;
       w["side"] = "cfd";

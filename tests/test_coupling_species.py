@@ -1,0 +1,182 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
+"""Species and mass coupling (xdemFoam gas composition + fix xdem/couple species yes):
+a drying bed of wet wood spheres under hot nitrogen (tests/openfoam/drying_bed.py).
+
+Every figure below is a balance of independent books: the particles' own cumulative
+release (fix xdem/conversion, f_xc[13]), what the DEM side sent (its momentum_file), and
+the gas side's species and mass in the cells and through the boundary
+(postProcessing/xdemCoupling/0/species.dat).  A constant factor, a lost step or a
+wrong weight in any of them breaks the equalities; the tolerances are round-off of a
+few hundred steps (1e-12) or the linear solvers' (1e-10)."""
+import concurrent.futures
+import os
+import sys
+import tempfile
+import unittest
+
+import numpy as np
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+sys.path.insert(0, HERE)
+sys.path.insert(0, os.path.join(HERE, "openfoam"))
+sys.path.insert(0, os.path.join(HERE, "..", "openfoam-coupling"))
+import drying_bed  # noqa: E402
+import xdem_cases as xc  # noqa: E402
+import xdem_testutil as tu  # noqa: E402
+
+# species.dat: step time, then per book five columns: old new (kg) outflow released residual (kg/s)
+GAS = 2
+
+
+def book(r, name):
+    """(old, new, outflow, released, residual) columns of the gas ('gas') or a species."""
+    S = r["species"]
+    k = GAS if name == "gas" else GAS + 5 * (1 + r["names"].index(name))
+    return S[:, k], S[:, k + 1], S[:, k + 2], S[:, k + 3], S[:, k + 4]
+
+
+def balance(r, name):
+    """Over the run: mass now - mass at the start + what left - what was released (kg),
+    and the released mass (kg)."""
+    dt = r["params"]["dt_fluid"]
+    old, new, out, rel, _ = book(r, name)
+    return new[-1] - old[0] + np.sum(out) * dt - np.sum(rel) * dt, np.sum(rel) * dt
+
+
+class DryingBed(unittest.TestCase):
+    @classmethod
+    def setUpClass(cls):
+        tu.require_binaries(*xc.BINARIES)
+        cls.work = tempfile.mkdtemp(prefix="xdem-species-")
+        runs = {"serial": {}, "2x2": dict(cfd_ranks=2, dem_ranks=2)}
+        with concurrent.futures.ThreadPoolExecutor(max_workers=2) as ex:
+            futs = {k: ex.submit(drying_bed.run, cls.work, v, k) for k, v in runs.items()}
+            cls.r = {k: f.result() for k, f in futs.items()}
+
+    def test_vapour_leaving_equals_moisture_lost(self):
+        r = self.r["serial"]
+        dt = r["params"]["dt_fluid"]
+        # The particles' own book: cumulative vapour released (f_xc[13], one line per coupling
+        # step).  The coupling at DEM step k N hands over what the updates up to step
+        # (k - 1) N released, so the gas has received the particles' release up to the
+        # second-last line when the run ends.
+        lost = r["released"][-2]
+        sent = np.sum(r["dem"][:, 11]) * dt            # DEM side: kg/s sent per fluid step
+        gap, received = balance(r, "H2O")
+        tu.report("drying bed: moisture lost %.9g kg, sent %.9g kg, received by the gas %.9g kg; "
+                  "vapour out + change in the gas - received = %.3g kg (relative %.2e)"
+                  % (lost, sent, received, gap, abs(gap) / received))
+        self.assertGreater(lost, 1e-6)                 # the bed does dry (about 2 % of its water)
+        self.assertLess(abs(sent - lost) / lost, 1e-12)
+        self.assertLess(abs(received - sent) / sent, 1e-12)
+        self.assertLess(abs(gap) / received, 1e-10)
+        old, new, out, rel, _ = book(r, "H2O")
+        self.assertGreater(np.sum(out) * dt, 0.5 * received)   # most of it has left by the end
+
+    def test_energy_with_released_enthalpy(self):
+        # The gas books the enthalpy the particles report (JANAF h_s is 0 at 298.15 K, the
+        # particle side's reference, so no shift), the heat views agree and the gas energy
+        # balance (energy.dat: residual with the released enthalpy) closes.
+        r = self.r["serial"]
+        E = np.loadtxt(os.path.join(r["case"], "cfd", "postProcessing", "xdemCoupling", "0", "energy.dat"), ndmin=2)
+        M = r["dem"]
+        n = min(len(E), len(M))
+        sent, booked = M[:n, 12], E[:n, 8]
+        views = float(np.abs(booked - sent).max() / np.abs(sent).max())
+        heat = float(np.abs(E[:n, 6] - M[:n, 10]).max() / np.abs(M[:n, 10]).max())
+        scale = np.abs(E[:n, 4]) + np.abs(E[:n, 6]) + np.abs(E[:n, 8]) + np.abs(E[:n, 3] - E[:n, 2]) / r["params"]["dt_fluid"]
+        resid = float((np.abs(E[:n, 9]) / scale).max())
+        tu.report("drying bed: released enthalpy gas vs DEM %.1e, heat views %.1e, gas energy residual %.1e "
+                  "(released %.4g W at the end)" % (views, heat, resid, sent[-1]))
+        self.assertGreater(sent.max(), 0.0)
+        self.assertLess(views, 1e-12)
+        self.assertLess(heat, 1e-12)
+        self.assertLess(resid, 1e-10)
+
+    def test_tracer_conserved(self):
+        r = self.r["serial"]
+        dt = r["params"]["dt_fluid"]
+        gap, released = balance(r, "tracer")
+        self.assertEqual(released, 0.0)
+        _, new, out, _, _ = book(r, "tracer")
+        # scale: the tracer that entered (inflow - outflow = -net outflow, plus what left)
+        gas_in = np.sum(np.abs(book(r, "gas")[2])) * dt
+        scale = r["params"]["tracer"] * max(gas_in, new[-1])
+        tu.report("drying bed: tracer in the gas %.9g kg, net outflow %.9g kg, balance %.3g kg (relative %.2e)"
+                  % (new[-1], np.sum(out) * dt, gap, abs(gap) / new[-1]))
+        self.assertGreater(new[-1], 0.0)
+        self.assertLess(abs(gap) / new[-1], 1e-10)
+        self.assertLess(abs(gap) / scale, 1e-10)
+
+    def test_gas_mass_balance(self):
+        # inflow - outflow + released = change of the gas mass (continuity with the release)
+        r = self.r["serial"]
+        gap, released = balance(r, "gas")
+        old, new, out, rel, res = book(r, "gas")
+        tu.report("drying bed: gas mass %.9g -> %.9g kg, released %.9g kg, balance %.3g kg (relative to the "
+                  "released mass %.2e); largest step residual %.2e kg/s"
+                  % (old[0], new[-1], released, gap, abs(gap) / released, np.abs(res).max()))
+        self.assertLess(abs(gap) / released, 1e-10)
+
+    def test_2x2_equals_1x1(self):
+        # 2 CFD x 2 DEM ranks against 1 x 1.  Measured 1.1e-8 for the vapour in the gas
+        # (5e-9 for the heat): the linear solvers' tolerances (absolute 1e-12 m/s on U,
+        # 1e-13 Pa on p) amplified by the drying onset; 1e-7 leaves a factor 10.
+        a, b = self.r["serial"], self.r["2x2"]
+        for name in ("H2O", "tracer", "gas"):
+            ya, yb = book(a, name)[1], book(b, name)[1]
+            d = float(np.abs(ya - yb).max() / np.abs(ya).max())
+            tu.report("drying bed 2 x 2 vs 1 x 1 ranks: %s in the gas, largest relative difference %.2e" % (name, d))
+            self.assertLess(d, 1e-7)
+        self.assertLess(abs(b["released"][-1] - a["released"][-1]) / a["released"][-1], 1e-7)
+        gap, received = balance(b, "H2O")
+        self.assertLess(abs(gap) / received, 1e-10)
+
+
+class SpeciesBadInput(unittest.TestCase):
+    """Mismatched species set-ups stop both sides before any step, naming what is wrong."""
+
+    @classmethod
+    def setUpClass(cls):
+        tu.require_binaries(*xc.BINARIES)
+        cls.work = tempfile.mkdtemp(prefix="xdem-species-bad-")
+
+    def run_bad(self, name, edit_cfd=None, edit_dem=None):
+        case = os.path.join(self.work, name)
+        drying_bed.write_case(case, dict(drying_bed.DEFAULTS, t_end=0.5, timeout=5))
+        for path, edit in ((os.path.join(case, "cfd", "constant", "transportProperties"), edit_cfd),
+                           (os.path.join(case, "dem", "in.dem"), edit_dem)):
+            if edit:
+                text = open(path).read()
+                new = edit(text)
+                self.assertNotEqual(new, text)
+                open(path, "w").write(new)
+        p = xc.run_case(case, timeout=5, wall_timeout=120, check=False)
+        self.assertNotEqual(p.returncode, 0)
+        return (xc.tail(os.path.join(case, "cfd", "log.xdemFoam"), 20000),
+                xc.tail(os.path.join(case, "dem", "log.liggghts"), 20000))
+
+    def test_mechanism_gas_missing_from_cfd(self):
+        cfd, dem = self.run_bad("unmapped", edit_dem=lambda t: t.replace(" species_name vapour:H2O", ""))
+        for log in (cfd, dem):   # both sides, both lists
+            self.assertIn("the gas species vapour released by the DEM side", log)
+            self.assertIn("not in the CFD species list (N2,H2O,tracer)", log)
+
+    def test_species_without_cfd_composition(self):
+        cfd, dem = self.run_bad("no-energy", edit_cfd=lambda t: t.replace(
+            "energy on;", "energy off;\ndensityModel constant;\nrho 1;\nmu 1.8e-5;"))
+        for log in (cfd, dem):
+            self.assertIn("releases the gas species H2O but this CFD case solves no gas composition", log)
+
+    def test_species_name_not_in_mechanism(self):
+        _, dem = self.run_bad("bad-name", edit_dem=lambda t: t.replace("species_name vapour:H2O",
+                                                                      "species_name steam:H2O"))
+        self.assertIn("'steam' is not a gas of the mechanism (its gases: vapour)", dem)
+
+    def test_species_needs_heat_and_conversion(self):
+        _, dem = self.run_bad("no-heat", edit_dem=lambda t: t.replace("heat_transfer gunn ", ""))
+        self.assertIn("species yes needs a heat_transfer model", dem)
+
+
+if __name__ == "__main__":
+    unittest.main()
