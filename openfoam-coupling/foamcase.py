@@ -17,7 +17,8 @@ HEADER = "FoamFile\n{\n    version 2.0;\n    format ascii;\n    class %s;\n    o
 
 # folder and class of each dictionary (class "dictionary" when not listed)
 LOCATION = {"U": "0", "p": "0", "voidage": "0", "T": "0", "g": "constant", "transportProperties": "constant",
-            "thermophysicalProperties": "constant",
+            "thermophysicalProperties": "constant", "reactions": "constant", "thermo.gas": "constant",
+            "chemistryProperties": "constant",
             "couplingProperties": "constant", "blockMeshDict": "system", "controlDict": "system",
             "fvSchemes": "system", "fvSolution": "system", "decomposeParDict": "system"}
 CLASS = {"U": "volVectorField", "p": "volScalarField", "voidage": "volScalarField", "T": "volScalarField",
@@ -120,39 +121,70 @@ def janaf_specie(name, p_ref=101325.0, Tlow=200.0, Thigh=5000.0, Tcommon=1000.0)
                    ("transport", [("As", SUTHERLAND_AIR[0]), ("Ts", SUTHERLAND_AIR[1])])])
 
 
-def constant_specie(name, molar_mass, cp, mu, kappa, rho=None, p_ref=None):
+def constant_specie(name, molar_mass, cp, mu, kappa, rho=None, p_ref=None, hf=0.0):
     """A species with constant cp (J/(kg K)), mu (Pa s) and kappa (W/(m K)): hConst
     thermo, const transport (Pr = mu cp / kappa), and either a constant density rho
     (kg/m^3, rhoConst) or an ideal gas at the thermodynamic pressure p_ref (Pa,
-    incompressiblePerfectGas); molar_mass in kg/mol."""
+    incompressiblePerfectGas); molar_mass in kg/mol; hf the heat of formation (J/kg)."""
     eos = [("rho", rho)] if rho is not None else [("pRef", p_ref)]
     pr = mu * cp / kappa if kappa > 0 else 1e30
     return (name, [("specie", [("molWeight", 1000.0 * molar_mass)]), ("equationOfState", eos),
-                   ("thermodynamics", [("Cp", cp), ("Hf", 0.0)]), ("transport", [("mu", mu), ("Pr", pr)])])
+                   ("thermodynamics", [("Cp", cp), ("Hf", hf)]), ("transport", [("mu", mu), ("Pr", pr)])])
 
 
-def thermophysical_properties(species, constant=False, density="ideal", inert=None, schmidt=None):
-    """constant/thermophysicalProperties of xdemFoam (energy on): heRhoThermo with a
-    multiComponentMixture, sensible enthalpy; species: entries of janaf_specie or
-    constant_specie (constant=True: hConst/const, density 'ideal'
-    (incompressiblePerfectGas) or 'constant' (rhoConst)); inert: the specie closing
-    sum Y = 1 (needed with more than one); schmidt: Sc of the species diffusion."""
-    thermo = ("hConst", "const") if constant else ("janaf", "sutherland")
-    eos = "incompressiblePerfectGas" if density == "ideal" else "rhoConst"
-    text = ("thermoType\n{\n    type heRhoThermo;\n    mixture multiComponentMixture;\n    transport %s;\n"
-            "    thermo %s;\n    energy sensibleEnthalpy;\n    equationOfState %s;\n    specie specie;\n}\n"
-            % (thermo[1], thermo[0], eos))
-    text += "species (%s);\n" % " ".join(n for n, _ in species)
-    if inert:
-        text += "inertSpecie %s;\n" % inert
-    if schmidt is not None:
-        text += "schmidtNumber %s;\n" % value(schmidt)
+def species_blocks(species):
+    """The per-species dictionaries of janaf_specie / constant_specie entries."""
+    text = ""
     for name, blocks in species:
         text += "%s\n{\n" % name
         for b, rows in blocks:
             text += "    %s { %s }\n" % (b, " ".join("%s %s;" % (k, value(v)) for k, v in rows))
         text += "}\n"
     return text
+
+
+def reactions(species, reactions):
+    """constant/reactions of the chemistry reader: the species list and irreversible
+    Arrhenius reactions [(name, "tar = 3.67gas", A (SI, kmol units), Ta (K))]."""
+    text = "species (%s);\nreactions\n{\n" % " ".join(species)
+    for name, eq, A, Ta in reactions:
+        text += ("    %s { type irreversibleArrheniusReaction; reaction \"%s\"; A %s; beta 0; Ta %s; }\n"
+                 % (name, eq, value(A), value(Ta)))
+    return text + "}\n"
+
+
+def chemistry_properties(abs_tol=1e-14, rel_tol=1e-10):
+    """constant/chemistryProperties: OpenFOAM's standard chemistry model with the seulex
+    ODE solver (homogeneous gas reactions of xdemFoam)."""
+    return ("chemistryType { solver ode; method standard; }\nchemistry on;\ninitialChemicalTimeStep 1e-7;\n"
+            "odeCoeffs { solver seulex; absTol %s; relTol %s; }\n" % (value(abs_tol), value(rel_tol)))
+
+
+def thermophysical_properties(species, constant=False, density="ideal", inert=None, schmidt=None,
+                              reacting=False):
+    """constant/thermophysicalProperties of xdemFoam (energy on): heRhoThermo with a
+    multiComponentMixture, sensible enthalpy; species: entries of janaf_specie or
+    constant_specie (constant=True: hConst/const, density 'ideal'
+    (incompressiblePerfectGas) or 'constant' (rhoConst)); inert: the specie closing
+    sum Y = 1 (needed with more than one); schmidt: Sc of the species diffusion.
+    reacting: a reactingMixture whose species come from constant/reactions and their data
+    from constant/thermo.gas (write species_blocks(species) there)."""
+    thermo = ("hConst", "const") if constant else ("janaf", "sutherland")
+    eos = "incompressiblePerfectGas" if density == "ideal" else "rhoConst"
+    text = ("thermoType\n{\n    type heRhoThermo;\n    mixture multiComponentMixture;\n    transport %s;\n"
+            "    thermo %s;\n    energy sensibleEnthalpy;\n    equationOfState %s;\n    specie specie;\n}\n"
+            % (thermo[1], thermo[0], eos))
+    if reacting:
+        text = text.replace("multiComponentMixture", "reactingMixture")
+        text += ('chemistryReader foamChemistryReader;\nfoamChemistryFile "<constant>/reactions";\n'
+                 'foamChemistryThermoFile "<constant>/thermo.gas";\n')
+    else:
+        text += "species (%s);\n" % " ".join(n for n, _ in species)
+    if inert:
+        text += "inertSpecie %s;\n" % inert
+    if schmidt is not None:
+        text += "schmidtNumber %s;\n" % value(schmidt)
+    return text if reacting else text + species_blocks(species)
 
 
 def coupling_properties(timeout, voidage_model="divided", shells=3, points_per_shell=10, smoothing_length=0.0,

@@ -21,18 +21,22 @@ sys.path.insert(0, HERE)
 sys.path.insert(0, os.path.join(HERE, "openfoam"))
 sys.path.insert(0, os.path.join(HERE, "..", "openfoam-coupling"))
 import drying_bed  # noqa: E402
+import tar_cracking  # noqa: E402
 import xdem_cases as xc  # noqa: E402
 import xdem_testutil as tu  # noqa: E402
 
-# species.dat: step time, then per book five columns: old new (kg) outflow released residual (kg/s)
+# species.dat: step time, then per book six columns: old new (kg) outflow released reaction residual (kg/s)
 GAS = 2
+WIDTH = 6
 
 
 def book(r, name):
-    """(old, new, outflow, released, residual) columns of the gas ('gas') or a species."""
+    """(old, new, outflow, released, residual) columns of the gas ('gas') or a species
+    (no gas reactions in these cases: the reaction column is checked to be 0)."""
     S = r["species"]
-    k = GAS if name == "gas" else GAS + 5 * (1 + r["names"].index(name))
-    return S[:, k], S[:, k + 1], S[:, k + 2], S[:, k + 3], S[:, k + 4]
+    k = GAS if name == "gas" else GAS + WIDTH * (1 + r["names"].index(name))
+    assert not np.any(S[:, k + 4])
+    return S[:, k], S[:, k + 1], S[:, k + 2], S[:, k + 3], S[:, k + 5]
 
 
 def balance(r, name):
@@ -131,6 +135,56 @@ class DryingBed(unittest.TestCase):
         self.assertLess(abs(b["released"][-1] - a["released"][-1]) / a["released"][-1], 1e-7)
         gap, received = balance(b, "H2O")
         self.assertLess(abs(gap) / received, 1e-10)
+
+
+class TarCracking(unittest.TestCase):
+    """Table 2's k_G2 (tar -> gas) through OpenFOAM's chemistry model in the gas of an
+    empty column at 1000 K, against the exact steady profile with axial diffusion
+    (tests/openfoam/tar_cracking.py), at two fluid steps."""
+
+    @classmethod
+    def setUpClass(cls):
+        tu.require_binaries(*xc.BINARIES)
+        cls.work = tempfile.mkdtemp(prefix="xdem-cracking-")
+        runs = {"dt": dict(dt_fluid=0.01), "dt/2": dict(dt_fluid=0.005)}
+        with concurrent.futures.ThreadPoolExecutor(max_workers=2) as ex:
+            futs = {k: ex.submit(tar_cracking.run, cls.work, v, k.replace("/", "_")) for k, v in runs.items()}
+            cls.r = {k: f.result() for k, f in futs.items()}
+
+    def test_profile_matches_exact_steady_solution(self):
+        errs = {}
+        for key, r in self.r.items():
+            p = r["params"]
+            z = (np.arange(p["cells"]) + 0.5) * p["L"] / p["cells"]
+            exact = tar_cracking.steady_profile(p, z)
+            errs[key] = float(np.abs(r["Y_tar"] - exact).max() / p["Y_tar"])
+            tu.report("tar cracking (dt_f %g s): outlet Y_tar %.6g, exact %.6g (%+.2f %%); largest error %.3f %% of "
+                      "Y_in; gas temperature %.3f .. %.3f K" % (p["dt_fluid"], r["Y_tar"][-1], exact[-1],
+                                                                100 * (r["Y_tar"][-1] / exact[-1] - 1),
+                                                                100 * errs[key], r["T"].min(), r["T"].max()))
+        # measured 0.23 % and 0.10 % of Y_in: the chemistry is operator-split (rates over a
+        # fluid step, k dt_f = 0.015) and the cells 2 mm (k dz / u = 0.03)
+        self.assertLess(errs["dt"], 5e-3)
+        self.assertLess(errs["dt/2"], 0.6 * errs["dt"])
+
+    def test_mass_and_heat_of_the_reaction(self):
+        r = self.r["dt"]
+        S, E = r["species"], r["energy"]
+        # species.dat: gas 2..7, then N2, tar, gas (six columns each; reaction = 5th)
+        tar, gas = S[:, 8 + 6 + 4], S[:, 8 + 12 + 4]
+        self.assertTrue(np.all(tar < 0))
+        self.assertLess(float(np.abs(tar + gas).max() / np.abs(tar).max()), 1e-12)   # tar -> gas, mass yield 1
+        self.assertLess(float(np.abs(S[:, 6]).max() / np.abs(tar).max()), 1e-12)      # no net mass from reactions
+        dh = tar_cracking.K_G2["dh"]
+        heat = E[:, 10]    # the chemistry model's heat (W): -dh per kg of tar cracked
+        self.assertLess(float(np.abs(heat - dh * tar).max() / np.abs(heat).max()), 1e-10)
+        tar_res = float(np.abs(S[:, 8 + 6 + 5]).max() / np.abs(tar).max())
+        # energy residual relative to the gas enthalpy per step (the h solver's tolerance)
+        e_res = float(np.abs(E[:, 9]).max() / (E[:, 3].max() / r["params"]["dt_fluid"]))
+        tu.report("tar cracking: tar cracked %.4g kg/s at the end, its heat %.4g W; tar balance residual %.1e of "
+                  "the rate; energy residual %.1e of H/dt" % (-tar[-1], heat[-1], tar_res, e_res))
+        self.assertLess(tar_res, 1e-10)
+        self.assertLess(e_res, 1e-13)
 
 
 class SpeciesBadInput(unittest.TestCase):

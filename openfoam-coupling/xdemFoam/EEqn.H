@@ -11,6 +11,7 @@
       - fvm::laplacian(epsAlpha, he)
      ==
         coupling.heatSource(he)
+      + coupling.reactionHeat()
     );
     EEqn.solve();
     thermo.correct();

@@ -16,6 +16,7 @@ if (inertIndex >= 0)
           - fvm::laplacian(epsRhoD, Yk)
          ==
             coupling.speciesSource(k)
+          + coupling.reactionSource(k)
         );
         YEqn.solve(mesh.solver("Yi"));
         Yt += Yk;

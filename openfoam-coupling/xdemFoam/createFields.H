@@ -37,6 +37,7 @@ IOdictionary transportProperties
 // enthalpy); rho, mu, kappa and cp then come from the thermo, not from this dictionary.
 const Switch energy(transportProperties.lookupOrDefault<Switch>("energy", false));
 autoPtr<rhoReactionThermo> thermoPtr;
+autoPtr<BasicChemistryModel<rhoReactionThermo>> chemistry;
 autoPtr<XDEM::densityModel> density;
 label inertIndex = -1;
 scalar schmidt = 1;
@@ -79,6 +80,12 @@ if (energy)
     Info<< "xdemFoam: gas species " << names << ", inert specie "
         << (inertIndex >= 0 ? names[inertIndex] : names[0]) << ", Schmidt number "
         << schmidt << endl;
+    // Homogeneous gas reactions (optional): OpenFOAM's chemistry model, when the case
+    // has constant/chemistryProperties (and a reactingMixture with its reactions).
+    if (IOobject("chemistryProperties", runTime.constant(), mesh).typeHeaderOk<IOdictionary>(true))
+    {
+        chemistry = BasicChemistryModel<rhoReactionThermo>::New(*thermoPtr);
+    }
 }
 else
 {

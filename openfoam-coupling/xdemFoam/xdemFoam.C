@@ -30,7 +30,9 @@ Description
 
     with Hsp = sum_i w_ic alphaA_i / V_c (implicit, linearised in h), S_k the
     particles' release of species k (also the mass source of continuity) and
-    alphaA from the DEM side's correlation.
+    alphaA from the DEM side's correlation; with constant/chemistryProperties
+    also eps RR_k (OpenFOAM's chemistry model) in each species and eps Qdot in
+    the energy.
 
     with U the interstitial velocity, eps the voidage from the particles,
     Ksp the implicit drag coefficient per volume and Fexp the explicit
@@ -49,6 +51,7 @@ Description
 #include "particleCoupling.H"
 #include "densityModel.H"
 #include "rhoReactionThermo.H"
+#include "BasicChemistryModel.H"
 
 int main(int argc, char *argv[])
 {
@@ -140,6 +143,10 @@ int main(int argc, char *argv[])
         if (energy)
         {
             rhoReactionThermo& thermo = thermoPtr();
+            if (chemistry.valid())
+            {
+                coupling.solveReactions(chemistry(), runTime.deltaTValue());
+            }
             #include "YEqn.H"
             #include "EEqn.H"
         }

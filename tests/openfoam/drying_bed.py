@@ -82,7 +82,7 @@ def species_table(cfd):
     """species.dat as an array and the species names of its columns."""
     path = os.path.join(cfd, "postProcessing", "xdemCoupling", "0", "species.dat")
     head = open(path).readline()
-    names = head.split("then per species")[1].split("the same five")[0].split()
+    names = head.split("then per species")[1].split("the same six")[0].split()
     return np.loadtxt(path, ndmin=2), names
 
 

@@ -126,6 +126,8 @@ mergePatchPairs ();
                                                         density="ideal" if ideal else "constant")
             species = [("gas", 1.0, 1.0)]
         _write(cfd, "thermophysicalProperties", thermo)
+        for name, text in energy.get("extra", {}).items():   # reactions, thermo.gas, chemistryProperties
+            _write(cfd, name, text)
         for name, y0, y_in in species:
             top_y = "type zeroGradient;"
             _write(cfd, name, foamcase.field(name, "%.17g" % y0, [

@@ -122,6 +122,11 @@ Foam::XDEM::particleCoupling::particleCoupling
         IOobject("releasedEnthalpy", mesh.time().timeName(), mesh),
         mesh, dimensionedScalar("zero", dimPower/dimVolume, 0.0)
     ),
+    Qr_
+    (
+        IOobject("reactionHeat", mesh.time().timeName(), mesh),
+        mesh, dimensionedScalar("zero", dimPower/dimVolume, 0.0)
+    ),
     thermo_(nullptr),
     inert_(-1),
     step_(0),
@@ -183,6 +188,7 @@ void Foam::XDEM::particleCoupling::setThermo(rhoReactionThermo& thermo, label in
     inert_ = inert;
     const wordList& names = thermo.composition().species();
     Sk_.setSize(names.size());
+    Rk_.setSize(names.size());
     cfg_.species.clear();
     forAll(names, k)
     {
@@ -192,6 +198,15 @@ void Foam::XDEM::particleCoupling::setThermo(rhoReactionThermo& thermo, label in
             new volScalarField
             (
                 IOobject("released:" + names[k], mesh_.time().timeName(), mesh_),
+                mesh_, dimensionedScalar("zero", dimDensity/dimTime, 0.0)
+            )
+        );
+        Rk_.set
+        (
+            k,
+            new volScalarField
+            (
+                IOobject("reaction:" + names[k], mesh_.time().timeName(), mesh_),
                 mesh_, dimensionedScalar("zero", dimDensity/dimTime, 0.0)
             )
         );
@@ -343,20 +358,23 @@ void Foam::XDEM::particleCoupling::connect()
                 << " heatToParticles_cells (W, sum V (Hsp T - Hexp))"
                 << " heatToParticles_particles (W, sum of the heats sent to the particles)"
                 << " releasedEnthalpy (W, into the gas)"
-                << " residual (W, (Hnew - Hold)/dt + out - in + heat - released)" << nl;
+                << " residual (W, (Hnew - Hold)/dt + out - in + heat - released - reaction)"
+                << " reactionHeat (W, gas reactions)" << nl;
             speciesFile_.reset(new OFstream(dir/"species.dat"));
             speciesFile_().precision(17);
             speciesFile_()
                 << "# per coupling step: step time(end of step); gas: mass_old mass_new (kg,"
                 << " sum V eps rho) outflow (kg/s, through the boundary) released (kg/s)"
-                << " residual (kg/s, (new - old)/dt + outflow - released); then per species";
+                << " reaction (kg/s, gas reactions)"
+                << " residual (kg/s, (new - old)/dt + outflow - released - reaction);"
+                << " then per species";
             for (const word& n : thermo_->composition().species())
             {
                 speciesFile_() << ' ' << n;
             }
             speciesFile_()
-                << " the same five columns (mass of the species in the gas, outflow by"
-                << " advection and diffusion, release)" << nl;
+                << " the same six columns (mass of the species in the gas, outflow by"
+                << " advection and diffusion, release, reaction)" << nl;
         }
     }
 }
@@ -796,6 +814,21 @@ Foam::tmp<Foam::fvVectorMatrix> Foam::XDEM::particleCoupling::momentumSource
 }
 
 
+void Foam::XDEM::particleCoupling::solveReactions
+(
+    BasicChemistryModel<rhoReactionThermo>& chemistry,
+    const scalar deltaT
+)
+{
+    chemistry.solve(deltaT);
+    forAll(Rk_, k)
+    {
+        Rk_[k].primitiveFieldRef() = eps_.primitiveField()*chemistry.RR(k).field();
+    }
+    Qr_.primitiveFieldRef() = eps_.primitiveField()*chemistry.Qdot()().primitiveField();
+}
+
+
 Foam::tmp<Foam::fvScalarMatrix> Foam::XDEM::particleCoupling::heatSource
 (
     volScalarField& he
@@ -970,18 +1003,19 @@ void Foam::XDEM::particleCoupling::writeEnergyBalance(const scalar heatToParticl
     const scalarField Tnew(Tlin_.primitiveField() + h.primitiveField()/Cplin_.primitiveField());
     const scalar heatCells = gSum(V*(Hsp_.primitiveField()*Tnew - Hexp_.primitiveField()));
     const scalar released = gSum(V*Hrel_.primitiveField());
+    const scalar reacted = gSum(V*Qr_.primitiveField());
     scalar heatParticles = heatToParticlesLocal;
     reduce(heatParticles, sumOp<scalar>());
-    const scalar residual = (Hnew - Hold)/dt + out - in + heatCells - released;
+    const scalar residual = (Hnew - Hold)/dt + out - in + heatCells - released - reacted;
     const scalar scale =
-        mag(heatCells) + mag(out) + mag(in) + mag(Hnew - Hold)/dt + mag(released);
+        mag(heatCells) + mag(out) + mag(in) + mag(Hnew - Hold)/dt + mag(released) + mag(reacted);
     if (scale > 0) energyBalance_ = max(energyBalance_, mag(residual)/scale);
     if (energyFile_.valid())
     {
         energyFile_()
             << step_ << ' ' << mesh_.time().value() << ' ' << Hold << ' ' << Hnew << ' '
             << out << ' ' << in << ' ' << heatCells << ' ' << heatParticles << ' '
-            << released << ' ' << residual << nl;
+            << released << ' ' << residual << ' ' << reacted << nl;
         energyFile_().flush();
     }
 }
@@ -1008,12 +1042,14 @@ void Foam::XDEM::particleCoupling::writeSpeciesBalance()
     reduce(out, sumOp<scalar>());
     reduce(gross, sumOp<scalar>());
     const scalar Mold = gSum(mOld), Mnew = gSum(mNew), rel = gSum(V*Sm_.primitiveField());
-    scalar worst = mag((Mnew - Mold)/dt + out - rel)
+    scalar reacted = 0;
+    forAll(Rk_, k) reacted += gSum(V*Rk_[k].primitiveField());
+    scalar worst = mag((Mnew - Mold)/dt + out - rel - reacted)
         /max(gross + mag(rel) + mag(Mnew - Mold)/dt, VSMALL);
     OStringStream line;
     line.precision(17);
     line<< step_ << ' ' << mesh_.time().value() << ' ' << Mold << ' ' << Mnew << ' '
-        << out << ' ' << rel << ' ' << (Mnew - Mold)/dt + out - rel;
+        << out << ' ' << rel << ' ' << reacted << ' ' << (Mnew - Mold)/dt + out - rel - reacted;
     const PtrList<volScalarField>& Y = thermo_->composition().Y();
     forAll(Y, k)
     {
@@ -1022,11 +1058,12 @@ void Foam::XDEM::particleCoupling::writeSpeciesBalance()
         scalar yGross = 0;
         const scalar yOut = boundaryOutflow(Y[k], epsRhoD, yGross);
         const scalar yRel = gSum(V*Sk_[k].primitiveField());
-        const scalar r = (yNew - yOld)/dt + yOut - yRel;
-        line<< ' ' << yOld << ' ' << yNew << ' ' << yOut << ' ' << yRel << ' ' << r;
+        const scalar yReac = gSum(V*Rk_[k].primitiveField());
+        const scalar r = (yNew - yOld)/dt + yOut - yRel - yReac;
+        line<< ' ' << yOld << ' ' << yNew << ' ' << yOut << ' ' << yRel << ' ' << yReac << ' ' << r;
         if (k != inert_)
         {
-            worst = max(worst, mag(r)/max(yGross + mag(yRel) + mag(yNew - yOld)/dt, VSMALL));
+            worst = max(worst, mag(r)/max(yGross + mag(yRel) + mag(yReac) + mag(yNew - yOld)/dt, VSMALL));
         }
     }
     speciesBalance_ = max(speciesBalance_, worst);

@@ -41,6 +41,7 @@ Description
 #include "voidageModel.H"
 #include "smoothingModel.H"
 #include "rhoReactionThermo.H"
+#include "BasicChemistryModel.H"
 
 #include "xdem_coupler/endpoint.h"
 
@@ -97,6 +98,8 @@ class particleCoupling
     volScalarField Sm_;        // released gas, all species (kg/(m^3 s))
     volScalarField Hrel_;      // enthalpy of the released gas (W/m^3)
     PtrList<volScalarField> Sk_;   // released gas per species of the thermo (kg/(m^3 s))
+    PtrList<volScalarField> Rk_;   // homogeneous reactions per species, eps RR (kg/(m^3 s))
+    volScalarField Qr_;        // their heat, eps Qdot (W/m^3)
 
     // Gas energy and composition (setThermo).
     rhoReactionThermo* thermo_;
@@ -179,6 +182,11 @@ public:
     //- Released mass of thermo species k and of all species (kg/(m^3 s)).
     const volScalarField& speciesSource(label k) const { return Sk_[k]; }
     const volScalarField& massSource() const { return Sm_; }
+    //- Gas reactions in the voids over the coming step (OpenFOAM's chemistry model,
+    //  from the state at the start of the step): eps RR_k and eps Qdot, per total volume.
+    void solveReactions(BasicChemistryModel<rhoReactionThermo>& chemistry, scalar deltaT);
+    const volScalarField& reactionSource(label k) const { return Rk_[k]; }
+    const volScalarField& reactionHeat() const { return Qr_; }
     //- Phase 4: fluid state after the step (and the heat of each particle);
     //  logs the momentum and, with energy, the gas energy balance (uses the
     //  registered fields epsRho, phi and epsKappa of the step).
