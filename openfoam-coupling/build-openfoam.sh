@@ -59,20 +59,21 @@ if [ ! -f "$OFB/.extracted" ]; then
   log "extracted in $(( $(date +%s) - t0 )) s"
 fi
 SRC="$OFB/OpenFOAM-src"
-# The gas thermo and chemistry of xdemFoam (rhoReactionThermo: basic, specie,
+# The gas thermo, chemistry and turbulence of xdemFoam (rhoReactionThermo: basic, specie,
 # reactionThermo and the compressible transport models they include; the chemistry
-# model and its ODE solvers); also added to trees extracted before.
+# model and its ODE solvers; the voidage-weighted compressible turbulence models);
+# also added to trees extracted before.
 THERMO_DIRS="thermophysicalModels/basic thermophysicalModels/specie thermophysicalModels/solidSpecie
   thermophysicalModels/reactionThermo transportModels/compressible thermophysicalModels/chemistryModel
-  ODE"
-if [ ! -f "$OFB/.extracted-chemistry" ]; then
+  ODE TurbulenceModels/turbulenceModels TurbulenceModels/compressible TurbulenceModels/phaseCompressible"
+if [ ! -f "$OFB/.extracted-turbulence" ]; then
   tarball=$(ls "$OFB"/download/$TARBALL_GLOB | head -1)
   top=$(basename "$(readlink -f "$SRC")")
   log "extracting the thermophysical model headers from $(basename "$tarball")"
   # shellcheck disable=SC2086
   tar xf "$tarball" -C "$OFB" $(for d in $THERMO_DIRS; do echo "$top/src/$d"; done)
   rm -f "$OFB/.wmake-ready"
-  touch "$OFB/.extracted-chemistry"
+  touch "$OFB/.extracted-turbulence"
 fi
 
 # 2. The tarball's own environment (Debian's /usr/share/openfoam/etc/bashrc is

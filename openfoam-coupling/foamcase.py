@@ -18,13 +18,14 @@ HEADER = "FoamFile\n{\n    version 2.0;\n    format ascii;\n    class %s;\n    o
 # folder and class of each dictionary (class "dictionary" when not listed)
 LOCATION = {"U": "0", "p": "0", "voidage": "0", "T": "0", "g": "constant", "transportProperties": "constant",
             "thermophysicalProperties": "constant", "reactions": "constant", "thermo.gas": "constant",
-            "chemistryProperties": "constant",
+            "chemistryProperties": "constant", "turbulenceProperties": "constant",
             "couplingProperties": "constant", "blockMeshDict": "system", "controlDict": "system",
             "fvSchemes": "system", "fvSolution": "system", "decomposeParDict": "system"}
 CLASS = {"U": "volVectorField", "p": "volScalarField", "voidage": "volScalarField", "T": "volScalarField",
          "g": "uniformDimensionedVectorField"}
 DIMENSIONS = {"U": "[0 1 -1 0 0 0 0]", "p": "[1 -1 -2 0 0 0 0]", "voidage": "[0 0 0 0 0 0 0]",
-              "T": "[0 0 0 1 0 0 0]"}
+              "T": "[0 0 0 1 0 0 0]", "k": "[0 2 -2 0 0 0 0]", "epsilon": "[0 2 -3 0 0 0 0]",
+              "nut": "[0 2 -1 0 0 0 0]", "alphat": "[1 -1 -1 0 0 0 0]"}
 
 
 def value(v):
@@ -153,6 +154,18 @@ def reactions(species, reactions):
     return text + "}\n"
 
 
+def turbulence_properties(model):
+    """constant/turbulenceProperties of xdemFoam (energy on): 'Stokes' (laminar, the same
+    stress as without the file), a RAS model ('kEpsilon', 'kOmegaSST') or an LES model
+    ('Smagorinsky', 'kEqn', filter width cubeRootVol)."""
+    if model in ("Stokes", "Maxwell"):
+        return "simulationType laminar;\nlaminar { laminarModel %s; }\n" % model
+    if model in ("kEpsilon", "kOmegaSST"):
+        return "simulationType RAS;\nRAS { RASModel %s; turbulence on; printCoeffs on; }\n" % model
+    return ("simulationType LES;\nLES { LESModel %s; turbulence on; printCoeffs on; delta cubeRootVol;\n"
+            "    cubeRootVolCoeffs { deltaCoeff 1; } }\n" % model)
+
+
 def chemistry_properties(abs_tol=1e-14, rel_tol=1e-10):
     """constant/chemistryProperties: OpenFOAM's standard chemistry model with the seulex
     ODE solver (homogeneous gas reactions of xdemFoam)."""
@@ -251,12 +264,12 @@ snGradSchemes { default corrected; }
 
 
 def fv_solution(p_tolerance, u_tolerance, smoothing_tolerance, n_outer=1, n_correctors=2, n_non_orthogonal=0,
-                p_reference=False, relaxation=None, compact=False, t_tolerance=None):
+                p_reference=False, relaxation=None, compact=False, t_tolerance=None, turbulence=False):
     """fvSolution of xdemFoam: PCG/DIC for p and the voidage smoothing, Gauss-Seidel for U
     (absolute tolerances), PIMPLE with n_outer outer and n_correctors pressure correctors;
     p_reference: pRefCell/pRefValue 0 (closed domains); relaxation: one factor for all
     equations (none when None); t_tolerance: a PBiCGStab solver for the gas energy h and
-    the species Yi."""
+    the species Yi; turbulence: solvers for k and epsilon."""
     text = ("\nsolvers\n{\n"
             "    p { solver PCG; preconditioner DIC; tolerance %(p)s; relTol 0.01; }\n"
             "    pFinal { solver PCG; preconditioner DIC; tolerance %(p)s; relTol 0; }\n"
@@ -268,7 +281,9 @@ def fv_solution(p_tolerance, u_tolerance, smoothing_tolerance, n_outer=1, n_corr
                    # symmetric Gauss-Seidel for the species: PBiCGStab breaks down ("solution
                    # singularity") on a rank where a species is still zero everywhere
                    "    Yi { solver smoothSolver; smoother symGaussSeidel; tolerance %(t)s; relTol 0; "
-                   "maxIter 1000; }\n" % dict(t=value(t_tolerance))))
+                   "maxIter 1000; }\n" % dict(t=value(t_tolerance))
+                   + ("    \"(k|epsilon)\" { solver smoothSolver; smoother symGaussSeidel; tolerance 1e-12; "
+                      "relTol 0; }\n" if turbulence else "")))
     pimple = ["nOuterCorrectors %d;" % n_outer, "nCorrectors %d;" % n_correctors,
               "nNonOrthogonalCorrectors %d;" % n_non_orthogonal, "momentumPredictor yes;"]
     if p_reference:

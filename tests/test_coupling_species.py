@@ -187,6 +187,53 @@ class TarCracking(unittest.TestCase):
         self.assertLess(e_res, 1e-13)
 
 
+class TurbulenceSelectable(unittest.TestCase):
+    """OpenFOAM's compressible turbulence models in xdemFoam (turbulenceProperties, the
+    voidage as the phase fraction), on the drying bed: the laminar Stokes model gives the
+    built-in laminar stress, a RAS (k-epsilon) and an LES (Smagorinsky) model run with
+    their eddy viscosity in the stress, the heat and the species diffusion, and every
+    balance still closes.  Not a verification of turbulence physics (that needs a
+    turbulent reference case)."""
+
+    @classmethod
+    def setUpClass(cls):
+        tu.require_binaries(*xc.BINARIES)
+        cls.work = tempfile.mkdtemp(prefix="xdem-turbulence-")
+        models = ("none", "Stokes", "kEpsilon", "Smagorinsky")
+        with concurrent.futures.ThreadPoolExecutor(max_workers=2) as ex:
+            futs = {m: ex.submit(drying_bed.run, cls.work, dict(turbulence=None if m == "none" else m), m)
+                    for m in models}
+            cls.r = {m: f.result() for m, f in futs.items()}
+
+    def test_stokes_is_the_builtin_laminar_stress(self):
+        a, b = self.r["none"], self.r["Stokes"]
+        for col in (10, 11):   # heat into the particles, released vapour
+            d = float(np.abs(a["dem"][:, col] - b["dem"][:, col]).max() / np.abs(a["dem"][:, col]).max())
+            self.assertLess(d, 1e-12)   # the same terms, eps rho (mu / rho) instead of eps mu
+        self.assertLess(float(np.abs(book(a, "H2O")[1] - book(b, "H2O")[1]).max() / book(a, "H2O")[1].max()), 1e-12)
+
+    def test_ras_and_les_run_and_conserve(self):
+        for m, kind in (("kEpsilon", "RAS"), ("Smagorinsky", "LES")):
+            r = self.r[m]
+            log = open(os.path.join(r["case"], "cfd", "log.xdemFoam")).read()
+            self.assertIn("Selecting %s turbulence model %s" % (kind, m), log)
+            cfd = os.path.join(r["case"], "cfd")
+            last = sorted((d for d in os.listdir(cfd) if d.replace(".", "").isdigit()), key=float)[-1]
+            text = open(os.path.join(cfd, last, "nut")).read()
+            body = text[text.index("internalField"):]
+            nut = [float(v) for v in body.split("(", 1)[1].split(")", 1)[0].split()]
+            mu_over_rho = 2.6e-5 / 0.6   # laminar nu of N2 near 500 K, for scale
+            gap, received = balance(r, "H2O")
+            ggap, released = balance(r, "gas")
+            tu.report("turbulence %s: nut %.3g .. %.3g m2/s (laminar nu about %.2g); vapour balance %.1e, gas mass "
+                      "%.1e (relative); moisture lost %.6g kg (laminar %.6g)"
+                      % (m, min(nut), max(nut), mu_over_rho, abs(gap) / received, abs(ggap) / released,
+                         r["released"][-1], self.r["none"]["released"][-1]))
+            self.assertGreater(min(nut), 0.0)
+            self.assertLess(abs(gap) / received, 1e-10)
+            self.assertLess(abs(ggap) / released, 1e-10)
+
+
 class SpeciesBadInput(unittest.TestCase):
     """Mismatched species set-ups stop both sides before any step, naming what is wrong."""
 

@@ -4,7 +4,8 @@
 // step with the final mass flux, then the thermo gives T (and later rho, mu, ...).
 {
     volScalarField& he = thermo.he();
-    epsAlpha = voidage*thermo.alphahe();
+    // alpha_h, plus alphat = mut/Prt of the turbulence model (its Prt, default 0.85)
+    epsAlpha = voidage*(turbulence.valid() ? turbulence->alphaEff() : thermo.alphahe());
     fvScalarMatrix EEqn
     (
         fvm::ddt(voidage, rho, he) + fvm::div(phi, he)

@@ -6,8 +6,11 @@ tmp<fvVectorMatrix> tUEqn
 (
     fvm::ddt(voidage, rho, U)
   + fvm::div(phi, U)
-  - fvm::laplacian(epsMu, U)
-  - fvc::div(epsMu*dev2(T(fvc::grad(U))))
+  + (
+        turbulence.valid()
+      ? turbulence->divDevRhoReff(U)    // -div(eps rho nuEff (grad U + grad U^T - 2/3 div U I))
+      : tmp<fvVectorMatrix>(-fvm::laplacian(epsMu, U) - fvc::div(epsMu*dev2(T(fvc::grad(U)))))
+    )
  ==
     coupling.momentumSource(U)
 );

@@ -4,7 +4,8 @@
 if (inertIndex >= 0)
 {
     PtrList<volScalarField>& Y = thermo.composition().Y();
-    epsRhoD = voidage*mu/schmidt;
+    // rho D = muEff / Sc (turbulent and laminar alike: gradient diffusion)
+    epsRhoD = voidage*(turbulence.valid() ? turbulence->muEff() : tmp<volScalarField>(mu))/schmidt;
     volScalarField Yt(0.0*Y[inertIndex]);
     forAll(Y, k)
     {

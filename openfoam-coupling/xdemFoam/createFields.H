@@ -38,6 +38,8 @@ IOdictionary transportProperties
 const Switch energy(transportProperties.lookupOrDefault<Switch>("energy", false));
 autoPtr<rhoReactionThermo> thermoPtr;
 autoPtr<BasicChemistryModel<rhoReactionThermo>> chemistry;
+typedef ThermalDiffusivity<PhaseCompressibleTurbulenceModel<fluidThermo>> gasTurbulenceModel;
+autoPtr<gasTurbulenceModel> turbulence;
 autoPtr<XDEM::densityModel> density;
 label inertIndex = -1;
 scalar schmidt = 1;
@@ -142,6 +144,20 @@ surfaceScalarField phi
     IOobject("phi", runTime.timeName(), mesh, IOobject::READ_IF_PRESENT, IOobject::AUTO_WRITE),
     fvc::interpolate(voidage*rho)*fvc::flux(U)
 );
+
+// Turbulence (optional, energy on): OpenFOAM's compressible models with the voidage as
+// the phase fraction (stress eps rho nuEff), when the case has turbulenceProperties.
+// phiv: the volumetric face flux the models convect k, epsilon, ... with.
+surfaceScalarField phiv("phiv", phi/fvc::interpolate(voidage*rho));
+if
+(
+    energy
+ && IOobject("turbulenceProperties", runTime.constant(), mesh).typeHeaderOk<IOdictionary>(true)
+)
+{
+    turbulence = gasTurbulenceModel::New(voidage, rho, U, phi, phiv, thermoPtr());
+    turbulence->validate();
+}
 
 label pRefCell = 0;
 scalar pRefValue = 0.0;

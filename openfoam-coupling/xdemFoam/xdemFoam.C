@@ -52,6 +52,9 @@ Description
 #include "densityModel.H"
 #include "rhoReactionThermo.H"
 #include "BasicChemistryModel.H"
+#include "PhaseCompressibleTurbulenceModel.H"
+#include "ThermalDiffusivity.H"
+#include "fluidThermo.H"
 
 int main(int argc, char *argv[])
 {
@@ -143,6 +146,11 @@ int main(int argc, char *argv[])
         if (energy)
         {
             rhoReactionThermo& thermo = thermoPtr();
+            if (turbulence.valid())
+            {
+                phiv = phi/fvc::interpolate(epsRho);
+                turbulence->correct();
+            }
             if (chemistry.valid())
             {
                 coupling.solveReactions(chemistry(), runTime.deltaTValue());

@@ -15,7 +15,8 @@ import xdem_cases as xc
 
 # 5 mm spheres on a cubic lattice (2 x 2 x 8 = 32 particles, voidage 0.5) in a 10 mm x 10 mm
 # column, 600 K nitrogen at 0.5 m/s superficial velocity, particles at 360 K; 6 s.  thermo:
-# 'janaf' (JANAF + Sutherland) or 'constant' (hConst + const transport).
+# 'janaf' (JANAF + Sutherland) or 'constant' (hConst + const transport); turbulence: a
+# model of foamcase.turbulence_properties (none: the built-in laminar stress).
 DEFAULTS = dict(d=0.005, eps=0.5, layers=8, nxy=2, u_s=0.5, T0=360.0, T_in=600.0, t_end=6.0, dt_fluid=0.05,
                 every=10, cells=8, moisture=0.3, wood=600.0, tracer=0.01, cfd_ranks=1, dem_ranks=1, timeout=20,
                 tolerance=0.01, species_tolerance=1e-3, thermo="janaf")
@@ -53,6 +54,7 @@ def write_case(case, p, edit_thermo=None, couple_extra=""):
     if edit_thermo:
         thermo = edit_thermo(thermo)
     energy = dict(T0=p["T0"], T_in=p["T_in"], scheme="Gauss linearUpwind grad(T)", thermo=thermo,
+                  turbulence=p.get("turbulence"),
                   species=[("N2", 1.0, 1.0 - p["tracer"]), ("H2O", 0.0, 0.0), ("tracer", 0.0, p["tracer"])])
     cfd = dict(size=(W, W, L), cells=(1, 1, p["cells"]), U_in=p["u_s"] / p["eps"], inlet_voidage=p["eps"],
                dt=p["dt_fluid"], end_time=(n_steps + 2) * p["dt_fluid"], write_interval=n_steps,

@@ -128,6 +128,18 @@ mergePatchPairs ();
         _write(cfd, "thermophysicalProperties", thermo)
         for name, text in energy.get("extra", {}).items():   # reactions, thermo.gas, chemistryProperties
             _write(cfd, name, text)
+        if energy.get("turbulence"):   # model name; k, epsilon at the inlet from 5 % intensity
+            _write(cfd, "turbulenceProperties", foamcase.turbulence_properties(energy["turbulence"]))
+            k_in = 1.5 * (0.05 * U_in) ** 2
+            eps_in = 0.09 ** 0.75 * k_in ** 1.5 / (0.07 * min(size[0], size[1]))
+            for name, v in (("k", k_in), ("epsilon", eps_in)):
+                _write(cfd, name, foamcase.field(name, "%.17g" % v, [
+                    ("bottom", "type fixedValue; value uniform %.17g;" % v), ("top", "type zeroGradient;"),
+                    ("sides", e_walls)]) + "\n")
+            for name in ("nut", "alphat"):
+                _write(cfd, name, foamcase.field(name, "0", [
+                    ("bottom", "type calculated; value uniform 0;"), ("top", "type calculated; value uniform 0;"),
+                    ("sides", e_walls if side_type == "symmetry" else "type calculated; value uniform 0;")]) + "\n")
         for name, y0, y_in in species:
             top_y = "type zeroGradient;"
             _write(cfd, name, foamcase.field(name, "%.17g" % y0, [
@@ -151,10 +163,14 @@ mergePatchPairs ();
         schemes = schemes.replace("div(phi,U) Gauss limitedLinearV 1;", "div(phi,U) Gauss limitedLinearV 1; "
                                   "div(phi,h) %s; div(phi,Yi) %s;" % (sch.replace("grad(T)", "grad(h)"),
                                                                      sch.replace("grad(T)", "grad(Yi)")))
+        if energy.get("turbulence"):
+            schemes = schemes.replace("div(phi,Yi)", "div(phi,k) Gauss upwind; div(phi,epsilon) Gauss upwind; "
+                                      "div(phi,Yi)")
     _write(cfd, "fvSchemes", schemes)
     _write(cfd, "fvSolution", foamcase.fv_solution("%g" % p_tolerance, "1e-12", "1e-12", n_outer=n_outer,
                                                    n_correctors=n_correctors, p_reference=True,
-                                                   t_tolerance=energy.get("tolerance", "1e-14") if energy else None))
+                                                   t_tolerance=energy.get("tolerance", "1e-14") if energy else None,
+                                                   turbulence=bool(energy and energy.get("turbulence"))))
     _write(cfd, "decomposeParDict", foamcase.decompose_par_dict(decomposition or (1, 1, 1)))
 
 
