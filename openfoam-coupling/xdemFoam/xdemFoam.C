@@ -32,13 +32,15 @@ Description
     particles' release of species k (also the mass source of continuity) and
     alphaA from the DEM side's correlation; with constant/chemistryProperties
     also eps RR_k (OpenFOAM's chemistry model) in each species and eps Qdot in
-    the energy.
+    the energy; with constant/turbulenceProperties the stress, heat and species
+    diffusion of OpenFOAM's compressible turbulence models (voidage as phase
+    fraction).
 
-    with U the interstitial velocity, eps the voidage from the particles,
+    With U the interstitial velocity, eps the voidage from the particles,
     Ksp the implicit drag coefficient per volume and Fexp the explicit
-    remainder. Low-Mach variable-density form: rho comes from a density
-    model (constant or ideal gas at a fixed thermodynamic pressure), not
-    from p; p is the pressure including the hydrostatic part.
+    remainder. Low-Mach variable-density form: rho comes from the thermo
+    (energy on) or a density model (energy off), at a fixed thermodynamic
+    pressure, not from p; p is the pressure including the hydrostatic part.
 
     Doc: openfoam-coupling/doc/xdemFoam.md.
 
