@@ -105,6 +105,13 @@ class CouplerSelfTest(unittest.TestCase):
         self.assertEqual(p.returncode, 0, p.stdout)
         self.assertIn("must equal every x DEM timestep", p.stdout)
 
+    def test_species_lists_are_matched_by_name(self):
+        # Another order than the CFD's is fine (names map); a wrong mdot count or a species
+        # the CFD does not solve stops both sides at the handshake, naming it.
+        p = self.run_tool("species")
+        self.assertEqual(p.returncode, 0, p.stdout)
+        self.assertIn("accepted, SAMPLE", p.stdout)
+
     def test_dying_peer_is_reported_at_once(self):
         p = self.run_tool("peer-dies")
         self.assertEqual(p.returncode, 0, p.stdout)

@@ -8,6 +8,9 @@
 //   xdem-coupler-selftest mismatch                 dt x every != fluid dt: both sides fail
 //   xdem-coupler-selftest peer-dies                a CFD rank vanishes mid-step
 //   xdem-coupler-selftest hang                     a CFD rank stops answering (timeout)
+//   xdem-coupler-selftest species                  released species: another order than the
+//        CFD list is accepted (names map), a wrong mdot count or an unknown species
+//        stops both sides naming it
 // Exit status 0 = all checks passed; the last line says what was measured.
 #include <atomic>
 #include <chrono>
@@ -318,6 +321,60 @@ int run_mismatch() {
   return failures ? 1 : 0;
 }
 
+// Handshake only, the CFD side solving N2,H2O,CO: returns the DEM side's error ("" if
+// accepted, then `sample` is the SAMPLE layout the DEM side got).
+std::string run_species(const std::vector<std::string>& species, int mdot, std::string& cfd_error,
+                        std::string& sample) {
+  const std::string addr = unique_address_file();
+  ThreadGroup group(1);
+  std::string dem_error;
+  std::thread cfd_thread([&] {
+    try {
+      ThreadCollectives coll(group, 0, 1);
+      CfdConfig c = cfd_config(addr, 0, 1, 5.0);
+      c.species = {"N2", "H2O", "CO"};
+      CfdEndpoint cfd(c, coll);
+      std::vector<Block> in;
+      cfd.receive_particles(0, 0.0, in);   // the DEM side finishes: BYE
+    } catch (const std::exception& e) {
+      cfd_error = e.what();
+    }
+  });
+  try {
+    DemConfig d = dem_config(addr, 0, 1, 5.0);
+    d.species = species;
+    d.source_fields = concat(d.source_fields, species_source_fields(mdot));
+    DemEndpoint dem(d);
+    sample = format_layout(dem.sample_layout());
+    dem.finish();
+  } catch (const std::exception& e) {
+    dem_error = e.what();
+  }
+  cfd_thread.join();
+  std::remove(addr.c_str());
+  return dem_error;
+}
+
+int run_species_checks() {
+  std::string cfd_error, sample;
+  std::string dem_error = run_species({"CO", "H2O"}, 2, cfd_error, sample);
+  check(dem_error.empty() && cfd_error.empty(), "another order is accepted: '" + dem_error + "' '" + cfd_error + "'");
+  check(sample.find("Y:3,pg:1") != std::string::npos, "SAMPLE carries Y:3,pg:1: '" + sample + "'");
+  std::printf("species: order CO,H2O against N2,H2O,CO accepted, SAMPLE %s\n", sample.c_str());
+  const char* count = "names 2 released species (CO,H2O) but does not send the source fields mdot:2";
+  dem_error = run_species({"CO", "H2O"}, 1, cfd_error, sample);
+  check(dem_error.find(count) != std::string::npos, "DEM side names the count: '" + dem_error + "'");
+  check(cfd_error.find(count) != std::string::npos, "CFD side names the count: '" + cfd_error + "'");
+  std::printf("species: mdot count: %s\n", dem_error.c_str());
+  const char* unknown = "the gas species tar released by the DEM side (its species: tar,CO) are not in the CFD "
+                        "species list (N2,H2O,CO)";
+  dem_error = run_species({"tar", "CO"}, 2, cfd_error, sample);
+  check(dem_error.find(unknown) != std::string::npos, "DEM side names both lists: '" + dem_error + "'");
+  check(cfd_error.find(unknown) != std::string::npos, "CFD side names both lists: '" + cfd_error + "'");
+  std::printf("species: unknown species: %s\n", dem_error.c_str());
+  return failures ? 1 : 0;
+}
+
 int run_fault(int mode, const char* name) {
   std::string cfd_error;
   double sec = 0;
@@ -338,6 +395,7 @@ int main(int argc, char** argv) {
   if (mode == "mismatch") return run_mismatch();
   if (mode == "peer-dies") return run_fault(1, "peer-dies");
   if (mode == "hang") return run_fault(2, "hang");
-  std::fprintf(stderr, "usage: xdem-coupler-selftest exchange M N P [steps] | mismatch | peer-dies | hang\n");
+  if (mode == "species") return run_species_checks();
+  std::fprintf(stderr, "usage: xdem-coupler-selftest exchange M N P [steps] | mismatch | peer-dies | hang | species\n");
   return 2;
 }
