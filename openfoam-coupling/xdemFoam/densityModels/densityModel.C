@@ -69,11 +69,6 @@ Foam::XDEM::idealGasDensity::idealGasDensity(const dictionary& d, const fvMesh& 
         FatalIOErrorInFunction(d)
             << "p0 (Pa) and molarMass (kg/mol) must be > 0" << exit(FatalIOError);
     }
-    if (m.foundObject<volScalarField>("T"))
-    {
-        T_ = &m.lookupObject<volScalarField>("T");   // the energy equation's
-        return;
-    }
     IOobject io
     (
         "T", m.time().timeName(), m,

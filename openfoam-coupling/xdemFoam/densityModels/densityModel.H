@@ -11,9 +11,9 @@ Description
         densityModel  constant;   rho  1.2;        // kg/m^3
         densityModel  idealGas;   p0 101325; molarMass 0.02897; T 293.15;
         mu            1.8e-5;                      // Pa s
-    With idealGas, rho = p0 M / (R T) with the solver's gas temperature when
-    the energy equation is on (transportProperties energy on), else a field T
-    read from 0/T if present, else the uniform T.
+    With idealGas, rho = p0 M / (R T) with T read from 0/T if present, else
+    the uniform T. Only with energy off: with energy on the gas thermo
+    (thermophysicalProperties) gives rho.
 
 \*---------------------------------------------------------------------------*/
 #ifndef xdemDensityModel_H
@@ -58,7 +58,7 @@ public:
 class idealGasDensity : public densityModel
 {
     scalar p0_, molarMass_;
-    autoPtr<volScalarField> ownT_;   // without energy: 0/T or uniform T
+    autoPtr<volScalarField> ownT_;   // 0/T or uniform T
     const volScalarField* T_;
 public:
     TypeName("idealGas");
