@@ -1,0 +1,19 @@
+// Gas energy, sensible enthalpy h of the thermo:
+//   d(eps rho h)/dt + div(phi h) - div(eps alpha_h grad h) = particle heat + released enthalpy
+// conservative (energy.dat closes to the solver's tolerance); solved once per fluid
+// step with the final mass flux, then the thermo gives T (and later rho, mu, ...).
+{
+    volScalarField& he = thermo.he();
+    // alpha_h, plus alphat = mut/Prt of the turbulence model (its Prt, default 0.85)
+    epsAlpha = voidage*(turbulence.valid() ? turbulence->alphaEff() : thermo.alphahe());
+    fvScalarMatrix EEqn
+    (
+        fvm::ddt(voidage, rho, he) + fvm::div(phi, he)
+      - fvm::laplacian(epsAlpha, he)
+     ==
+        coupling.heatSource(he)
+      + coupling.reactionHeat()
+    );
+    EEqn.solve();
+    thermo.correct();
+}
