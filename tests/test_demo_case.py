@@ -65,18 +65,27 @@ class DemoCaseCoupled(unittest.TestCase):
         self.assertLess(c["heat_views_relative"], 1e-12)
         self.assertLess(c["gas_energy_residual_relative"], 1e-10)   # linear-solver tolerance 1e-14 on T
         self.assertLess(c["system_balance_relative"], 1e-10)
-        # the gas heats the bed: in 30 s at most the inlet's enthalpy flux above T0
-        # (G c_p (T_in - T0) A, G = rho(T_in) u_s) plus all the enthalpy the gas held at the
-        # start (c_p sum V eps rho T, first row of energy.dat), and at least half of the
-        # inflow (the bed is 21 transfer units long: the gas leaves it nearly at T0 early on)
+        # the gas heats the bed: in 30 s at most the inlet's enthalpy flux above T0,
+        # G (h(T_in) - h(T0)) A with G = rho(T_in) u_s, nitrogen's h from the NASA polynomial
+        # coefficients evaluated here, plus what the fixed-temperature inlet face conducts
+        # into the first cell, at most lambda (T_in - T0) A / (dz / 2) with lambda <= 0.06
+        # W/(m K) (nitrogen up to 800 K, Incropera & DeWitt A.4: 0.0548); and at least half
+        # of the inflow (the bed is 21 transfer units long: the gas leaves it nearly at T0)
         p = {m.group(1): float(m.group(2)) for m in re.finditer(r"^variable\s+(\w+)\s+index\s+([-0-9.eE+]+)",
                                                                  open(os.path.join(self.work, "params.lig")).read(), re.M)}
-        rho_in = p["p0"] * p["molar_mass"] / (8.314462618 * p["T_in"])
-        inflow = rho_in * p["u_super"] * p["cp_g"] * (p["T_in"] - p["T0"]) * 4 * p["half_x"] * p["half_y"] * 30.0
-        import numpy as np
-        H0 = np.loadtxt(os.path.join(self.work, "cfd", "postProcessing", "xdemCoupling", "0", "energy.dat"),
-                        ndmin=2)[0, 2]
-        self.assertLess(c["heat_to_bed_J"], inflow + H0)
+        sys.path.insert(0, os.path.join(xc.ROOT, "openfoam-coupling"))
+        import foamcase
+        a = foamcase.JANAF["N2"]["low"]
+        R = 8.314462618
+        M = foamcase.JANAF["N2"]["W"] * 1e-3
+
+        def h(T):   # J/kg, sensible up to a constant
+            return R / M * sum(a[i] * T ** (i + 1) / (i + 1) for i in range(5))
+        rho_in = p["p0"] * M / (R * p["T_in"])
+        inflow = rho_in * p["u_super"] * (h(p["T_in"]) - h(p["T0"])) * 4 * p["half_x"] * p["half_y"] * 30.0
+        area = 4 * p["half_x"] * p["half_y"]
+        conducted = 0.06 * (p["T_in"] - p["T0"]) * area / (0.5 * p["cfd_dz"]) * 30.0
+        self.assertLess(c["heat_to_bed_J"], inflow + conducted)
         self.assertGreater(c["heat_to_bed_J"], 0.5 * inflow)
 
 

@@ -139,15 +139,21 @@ def coupled_heat(p, t_thermo):
     cum = np.concatenate([[0.0], np.cumsum(q) * dt_f])
     k = np.clip(np.round(t_thermo / dt_f).astype(int), 0, len(q))
     res = {"Q_gas_J": cum[k]}
-    E = np.loadtxt(os.path.join(path("cfd"), "postProcessing", "xdemCoupling", "0", "energy.dat"), ndmin=2)
+    f = os.path.join(path("cfd"), "postProcessing", "xdemCoupling", "0", "energy.dat")
+    E = np.loadtxt(f, ndmin=2)
+    names = ("step", "time", "Hgas_old", "Hgas_new", "advectedOut", "conductedIn", "heatToParticles_cells",
+             "heatToParticles_particles", "releasedEnthalpy", "residual", "reactionHeat")
+    header = [w.split("(")[0] for w in open(f).readline().split()]
+    col = {name: i for i, name in enumerate(w for w in header if w in names)}   # columns by name
     n = min(len(E), len(q))
     scale = max(float(np.abs(q[:n]).max()), 1e-300)
-    res["views"] = float(max(np.abs(E[:n, 6] - q[:n]).max(), np.abs(E[:n, 7] - q[:n]).max()) / scale)
-    res["gas_residual"] = float(np.abs(E[:n, 8]).max() / scale)
+    res["views"] = float(max(np.abs(E[:n, col["heatToParticles_cells"]] - q[:n]).max(),
+                             np.abs(E[:n, col["heatToParticles_particles"]] - q[:n]).max()) / scale)
+    res["gas_residual"] = float(np.abs(E[:n, col["residual"]]).max() / scale)
     # gas: enthalpy change + net outflow = heat it gave (J over the run's applied steps)
     K = len(k) and int(k[-1])
-    res["gas_enthalpy_change_J"] = float(E[K - 1, 3] - E[0, 2]) if K > 0 else 0.0
-    res["gas_net_outflow_J"] = float(np.sum(E[:K, 4] - E[:K, 5]) * dt_f)
+    res["gas_enthalpy_change_J"] = float(E[K - 1, col["Hgas_new"]] - E[0, col["Hgas_old"]]) if K > 0 else 0.0
+    res["gas_net_outflow_J"] = float(np.sum(E[:K, col["advectedOut"]] - E[:K, col["conductedIn"]]) * dt_f)
     return res
 
 

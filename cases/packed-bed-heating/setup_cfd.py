@@ -3,8 +3,9 @@
 """Writes the OpenFOAM case cfd/ of the coupled variant (GAS=cfd) of packed-bed-heating:
 xdemFoam on the box of the bed (params.lig: half_x, half_y, cfd_top; cells cfd_dx, cfd_dz),
 air entering at the bottom at T_in with the superficial velocity u_super, leaving at the
-top, adiabatic no-slip side walls, gas energy on (ideal-gas density, the constant
-properties of params.lig), one fluid step per `every` DEM steps.  See README.md.
+top, adiabatic no-slip side walls, gas energy on: nitrogen from OpenFOAM's thermo (JANAF
+c_p(T), Sutherland mu(T) and kappa(T), ideal gas at p0), one fluid step per `every` DEM
+steps.  See README.md.
 
     ./setup_cfd.py [--cfd-ranks N]
 """
@@ -82,20 +83,17 @@ mergePatchPairs ();
     foamcase.write(cfd, "voidage", foamcase.field("voidage", "1", [
         ("inlet", "type fixedValue; value uniform 1;"), ("outlet", "type zeroGradient;"),
         ("walls", "type zeroGradient;")], align=True))
+    # outlet zeroGradient (no backflow here): the energy balance sees exactly what leaves
     foamcase.write(cfd, "T", foamcase.field("T", "%.17g" % p["T0"], [
         ("inlet", "type fixedValue; value uniform %.17g;" % p["T_in"]),
-        ("outlet", "type inletOutlet; inletValue uniform %.17g; value uniform %.17g;" % (p["T0"], p["T0"])),
+        ("outlet", "type zeroGradient;"), ("walls", "type zeroGradient;")], align=True))
+    foamcase.write(cfd, "N2", foamcase.field("N2", "1", [
+        ("inlet", "type fixedValue; value uniform 1;"), ("outlet", "type zeroGradient;"),
         ("walls", "type zeroGradient;")], align=True))
     foamcase.write(cfd, "g", foamcase.gravity("(0 0 -9.81)"))
-    foamcase.write(cfd, "transportProperties", """
-densityModel idealGas;   // rho = p0 molarMass / (R T), T from 0/T
-p0          %.17g;   // Pa
-molarMass   %.17g;   // kg/mol, air
-mu          %.17g;   // Pa s, air at 800 K (constant)
-energy      on;
-Cp          %.17g;   // J/(kg K), air at 800 K (constant)
-kappa       %.17g;   // W/(m K), air at 800 K (constant)
-""" % (p["p0"], p["molar_mass"], p["mu_g"], p["cp_g"], p["k_g"]))
+    foamcase.write(cfd, "transportProperties", foamcase.transport_properties(None, None, energy=True))
+    foamcase.write(cfd, "thermophysicalProperties", foamcase.thermophysical_properties(
+        [foamcase.janaf_specie("N2", p_ref=p["p0"])]))
     foamcase.write(cfd, "couplingProperties", foamcase.coupling_properties(
         120.0, voidage_model="divided", shells=3, points_per_shell=10, smoothing_length=p["smoothing"],
         min_voidage=0.3, interpolation="cellPoint"))
@@ -103,7 +101,7 @@ kappa       %.17g;   // W/(m K), air at 800 K (constant)
         (n_steps + 2) * dt_f, dt_f, write_every, write_precision=10, time_precision=8, write_compression="off",
         functions=foamcase.functions([foamcase.patch_average("inletPressure", "inlet", compact=True)])))
     foamcase.write(cfd, "fvSchemes", foamcase.FV_SCHEMES.replace(
-        "div(phi,U) Gauss limitedLinearV 1;", "div(phi,U) Gauss upwind; div(phi,T) Gauss linearUpwind grad(T);"))
+        "div(phi,U) Gauss limitedLinearV 1;", "div(phi,U) Gauss upwind; div(phi,h) Gauss linearUpwind grad(h); div(phi,Yi) Gauss upwind;"))
     # Fluid steps of 0.5 s are Courant numbers of ~60: Gauss-Seidel diverges on that momentum
     # matrix (not diagonally dominant), a Krylov solver does not.
     foamcase.write(cfd, "fvSolution", foamcase.fv_solution("1e-10", "1e-12", "1e-12", n_outer=2, n_correctors=2,
