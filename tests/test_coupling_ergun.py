@@ -23,14 +23,15 @@ import xdem_testutil as tu  # noqa: E402
 RHO, MU = 1.2, 1.8e-5
 
 
-def run_fixed_bed(work, P, U, drag="gidaspow", nz=80, H=0.16, transport=None, rho=RHO, name=""):
+def run_fixed_bed(work, P, U, drag="gidaspow", nz=80, H=0.16, transport=None, rho=RHO, name="", energy=None,
+                  mu=MU, dem_extra=None):
     c = xc.COLUMN
     W, d = c["width"], c["d"]
     case = os.path.join(work, "ergun-%s-%g%s" % (drag, U, name))
     zc = [(k + 0.5) * H / nz for k in range(nz)]
     cfd = dict(size=(W, W, H), cells=(1, 1, nz), U_in=U, rho=rho, mu=MU, dt=5e-4, end_time=30 * 5e-4,
-               probes=[(W / 2, W / 2, z) for z in zc], timeout=60, transport=transport)
-    dem = dict(every=50, dt=1e-5, steps=30 * 50, move=False, timeout=60, drag=drag)
+               probes=[(W / 2, W / 2, z) for z in zc], timeout=60, transport=transport, energy=energy)
+    dem = dict(every=50, dt=1e-5, steps=30 * 50, move=False, timeout=60, drag=drag, **(dem_extra or {}))
     xc.write_coupled_case(case, cfd, ((0, W), (0, W), (0, H)), P, dem, skin=0.25 * d)
     xc.run_case(case, timeout=60)
     locs, t, p = xc.read_probes(os.path.join(case, "cfd"), "p")
@@ -47,8 +48,8 @@ def run_fixed_bed(work, P, U, drag="gidaspow", nz=80, H=0.16, transport=None, rh
     grad = float(g.mean())
     f, s, imbalance, nsteps = xc.momentum_balance(case)
     S = xc.read_momentum_cfd(os.path.join(case, "cfd"))
-    return dict(U=U, Re=RHO * U * d / MU, eps=eps, eps_cfd=float(e[-1, i1:i2 + 1].mean()), grad=grad,
-                steady=float(g.std() / abs(grad)), ergun=xc.ergun_gradient(U, eps, d, rho, MU),
+    return dict(U=U, Re=rho * U * d / mu, eps=eps, eps_cfd=float(e[-1, i1:i2 + 1].mean()), grad=grad,
+                steady=float(g.std() / abs(grad)), ergun=xc.ergun_gradient(U, eps, d, rho, mu),
                 imbalance=imbalance, steps=nsteps, mapped=S[:, 6], volume=S[:, 7])
 
 
@@ -103,6 +104,46 @@ class FixedBedIdealGas(unittest.TestCase):
                   % (rho, a["grad"], b["grad"], a["ergun"]))
         self.assertAlmostEqual(a["grad"] / b["grad"], 1.0, places=6)
         self.assertLess(abs(a["grad"] / a["ergun"] - 1), 0.05)
+
+
+class FixedBedHotGas(unittest.TestCase):
+    """Hot nitrogen (800 K) through the same bed, the gas properties from xdemFoam's OpenFOAM
+    thermo (JANAF, Sutherland, ideal gas at 1 atm), particles at the gas temperature
+    (stock lumped Temp, heat_transfer constant with alpha = 0: no exchange, so the gas
+    stays at 800 K).  Against Ergun with rho = p M / (R T) and Sutherland's
+    mu = As sqrt(T) / (1 + Ts / T) evaluated here at 800 K (2.0x the cold mu, 0.36x the
+    cold rho): the hot bed's pressure gradient within 5 % as the cold one, and the ratio of
+    hot to cold gradients at the same mass flux within 1 % of Ergun's ratio (the bed, mesh
+    and voidage errors cancel in it)."""
+
+    def test_hot_bed_pressure_gradient(self):
+        tu.require_binaries(*xc.BINARIES)
+        sys.path.insert(0, os.path.join(xc.ROOT, "openfoam-coupling"))
+        import foamcase
+        P = xc.column_bed()
+        work = tempfile.mkdtemp(prefix="xdem-ergun-hot-")
+        T, M = 800.0, foamcase.JANAF["N2"]["W"] * 1e-3
+        rho_hot = 101325.0 * M / (8.314462618 * T)
+        As, Ts = foamcase.SUTHERLAND_AIR
+        mu_hot = As * T ** 0.5 / (1.0 + Ts / T)
+        G = 10.0 * MU / xc.COLUMN["d"]          # mass flux of Re_p = 10 (cold)
+        thermo = foamcase.thermophysical_properties([foamcase.janaf_specie("N2")])
+        energy = dict(T0=T, T_in=T, thermo=thermo, species=[("N2", 1.0, 1.0)], scheme="Gauss linearUpwind grad(T)")
+        heat = ["fix ftco all property/global thermalConductivity peratomtype 1.0",
+                "fix ftca all property/global thermalCapacity peratomtype 800.0",
+                "fix hc all heat/gran/conduction initial_temperature %.17g" % T]
+        hot = run_fixed_bed(work, P, G / rho_hot, rho=rho_hot, mu=mu_hot, energy=energy, name="-hot",
+                            dem_extra=dict(couple_keywords="heat_transfer constant heat_transfer_coefficient 0",
+                                           extra_fix="\n".join(heat)))
+        cold = run_fixed_bed(work, P, G / RHO, name="-cold")
+        err = hot["grad"] / hot["ergun"] - 1.0
+        ratio = (hot["grad"] / cold["grad"]) / (hot["ergun"] / cold["ergun"]) - 1.0
+        tu.report("hot N2 800 K (rho %.4f kg/m3, mu %.4g Pa s): -dp/dz %.6g Pa/m vs Ergun %.6g (%+.2f %%); "
+                  "cold %.6g vs %.6g; hot/cold ratio vs Ergun's %+.2e" % (rho_hot, mu_hot, hot["grad"], hot["ergun"],
+                                                                       100 * err, cold["grad"], cold["ergun"], ratio))
+        self.assertLess(abs(err), 0.05)
+        self.assertLess(abs(ratio), 0.01)
+        self.assertLess(hot["imbalance"], 1e-12)
 
 
 class FixedBedOtherLaws(unittest.TestCase):
