@@ -6,10 +6,16 @@ for packed beds of 10^4 and 10^5 spheres under a gas flow (xdemFoam + LIGGGHTS, 
 ranks by default).  Opt-in benchmark, not a test.
 
     scripts/bench_coupling.py [--particles 10000 100000] [--steps 10] [--every 50]
-                              [--cfd-ranks 1] [--dem-ranks 1]
+                              [--cfd-ranks 1] [--dem-ranks 1] [--exchange momentum heat species]
 
 A simple-cubic lattice of touching 2 mm spheres rests on a wall in a box whose CFD cells
 are 3 particle diameters wide; air flows up at half the minimum fluidisation velocity.
+--exchange: what is coupled, one run per entry and particle count:
+  momentum  drag and pressure gradient only (xdemFoam without energy)
+  heat      + gas-particle heat (xdemFoam energy on, constant-property thermo; stock lumped
+            particle temperatures, Ranz-Marshall)
+  species   + released gas: wet particles drying (fix xdem/conversion, 4 cells, drying only)
+            releasing vapour into N2 (JANAF/Sutherland thermo of xdemFoam, species yes)
 Per coupling step (one fluid step = `every` DEM steps):
   total   = wall time of the coupled loop / coupling steps
   DEM     = LIGGGHTS loop time without fix xdem/couple's exchange
@@ -19,6 +25,7 @@ Per coupling step (one fluid step = `every` DEM steps):
 Writes a table to stdout, build/bench/coupling.csv and a bar chart build/bench/coupling.png.  The last line holds the headline
 figures per requested particle count n (the coupling share is a ratio of one run, robust to load):
     RESULT coupling every=50 coupling_pct_n<n>=... total_s_n<n>=... bytes_per_particle_n<n>=...
+(keys with _heat / _species appended for those exchanges).
 """
 import argparse
 import csv
@@ -49,7 +56,38 @@ def lattice(n_target, d, rho_p):
     return np.array(rows), (nx * d, ny * d, nz * d)
 
 
-def run(work, n_target, steps, every, cfd_ranks, dem_ranks):
+DRYING = """species wood solid cp 2551.3 conductivity 0.1256 density 2083.33
+species water liquid cp 4186 conductivity 0.6 density 1000
+species vapour gas cp 1900 molar_mass 0.018
+drying water -> vapour boiling 373.15 latent 2.257e6
+"""
+
+
+def exchange_setup(exchange, case):
+    """CFD energy dict and DEM keywords/fixes of one exchange set (see the docstring)."""
+    import foamcase
+    if exchange == "momentum":
+        return None, {}
+    if exchange == "heat":
+        energy = dict(T0=300.0, T_in=400.0, cp=1007.0, kappa=0.026, scheme="Gauss linearUpwind grad(T)")
+        heat = ["fix ftco all property/global thermalConductivity peratomtype 1.0",
+                "fix ftca all property/global thermalCapacity peratomtype 840.0",
+                "fix hc all heat/gran/conduction initial_temperature 300"]
+        return energy, dict(couple_keywords="heat_transfer ranz_marshall", extra_fix="\n".join(heat))
+    species = [foamcase.janaf_specie("N2"), foamcase.janaf_specie("H2O")]
+    energy = dict(T0=400.0, T_in=600.0, thermo=foamcase.thermophysical_properties(species, inert="N2"),
+                  species=[("N2", 1.0, 1.0), ("H2O", 0.0, 0.0)], scheme="Gauss linearUpwind grad(T)")
+    os.makedirs(os.path.join(case, "dem"), exist_ok=True)
+    with open(os.path.join(case, "dem", "drying.mech"), "w") as f:
+        f.write(DRYING)
+    conv = ("fix xc all xdem/conversion initial_temperature 360 mechanism drying.mech composition wood 600 "
+            "moisture 0.3 specific_heat 2551.3 conductivity 0.1256 cells 4 every 1 gas_temperature 400 "
+            "heat_transfer_coefficient 0 couple_heat_flux yes")
+    return energy, dict(couple_keywords="heat_transfer ranz_marshall species yes species_name vapour:H2O",
+                        extra_fix=conv)
+
+
+def run(work, n_target, steps, every, cfd_ranks, dem_ranks, exchange="momentum"):
     d, rho_p, dt = 2e-3, 2500.0, 2e-5
     P, (X, Y, Zb) = lattice(n_target, d, rho_p)
     cell = 3 * d
@@ -57,11 +95,12 @@ def run(work, n_target, steps, every, cfd_ranks, dem_ranks):
     H = Zb + 10 * cell
     nz = int(round(H / cell))
     H = nz * cell
-    case = os.path.join(work, "bench-%d" % len(P))
+    case = os.path.join(work, "bench-%d-%s" % (len(P), exchange))
+    energy, dem_extra = exchange_setup(exchange, case)
     cfd = dict(size=(X, Y, H), cells=(nx, ny, nz), U_in=0.5, dt=dt * every, end_time=(steps + 1) * dt * every,
-               timeout=300, decomposition=(1, 1, cfd_ranks), p_tolerance=1e-8)
+               timeout=300, decomposition=(1, 1, cfd_ranks), p_tolerance=1e-8, energy=energy)
     dem = dict(every=every, dt=dt, steps=steps * every, move=True, timeout=300, thermo_every=every * steps,
-               processors=(dem_ranks, 1, 1))
+               processors=(dem_ranks, 1, 1), **dem_extra)
     xc.write_coupled_case(case, cfd, ((0, X), (0, Y), (0, H)), P, dem, skin=0.25 * d)
     t0 = time.time()
     xc.run_case(case, cfd_ranks=cfd_ranks, dem_ranks=dem_ranks, timeout=300, wall_timeout=7200)
@@ -83,7 +122,7 @@ def run(work, n_target, steps, every, cfd_ranks, dem_ranks):
     dem_only = (loop - dem_couple) / ncs
     fluid = t_solve / ncs
     coupling = total - dem_only - fluid
-    return dict(particles=len(P), cells=nx * ny * nz, every=every, steps=ncs, total=total, dem=dem_only,
+    return dict(exchange=exchange, particles=len(P), cells=nx * ny * nz, every=every, steps=ncs, total=total, dem=dem_only,
                 fluid=fluid, coupling=coupling, fraction=coupling / total, mapping=t_map / ncs,
                 sampling=t_sample / ncs, deposit=(t_dep + t_upd) / ncs,
                 dem_side=(dem_couple - dem_wait) / ncs, bytes_per_particle=bpp, wall=wall)
@@ -104,7 +143,7 @@ def plot(path, rows, a):
     for i, r in enumerate(rows):
         ax.text(i, 101, "%.1f %% coupling" % (100 * r["fraction"]), ha="center", fontsize=8)
     ax.set_xticks(list(x))
-    ax.set_xticklabels(["%d particles" % r["particles"] for r in rows])
+    ax.set_xticklabels(["%d\n%s" % (r["particles"], r["exchange"]) for r in rows], fontsize=8)
     ax.set_ylabel("share of a coupled step (%)")
     ax.set_ylim(0, 110)
     ax.set_title("CFD-DEM coupling cost, %d DEM steps per fluid step, %d x %d ranks"
@@ -122,6 +161,7 @@ def main():
     ap.add_argument("--every", type=int, default=50)
     ap.add_argument("--cfd-ranks", type=int, default=1)
     ap.add_argument("--dem-ranks", type=int, default=1)
+    ap.add_argument("--exchange", nargs="+", default=["momentum"], choices=["momentum", "heat", "species"])
     a = ap.parse_args()
     missing = [n for n in xc.BINARIES if not os.access(os.path.join(xc.build_dir(), "bin", n), os.X_OK)]
     if missing:
@@ -130,17 +170,18 @@ def main():
     work = tempfile.mkdtemp(prefix="xdem-bench-coupling-")
     out_dir = os.path.join(xc.build_dir(), "bench")
     os.makedirs(out_dir, exist_ok=True)
-    rows = [run(work, n, a.steps, a.every, a.cfd_ranks, a.dem_ranks) for n in a.particles]
-    cols = ["particles", "cells", "every", "total", "dem", "fluid", "coupling", "fraction", "mapping", "sampling",
+    sys.path.insert(0, os.path.join(ROOT, "openfoam-coupling"))
+    rows = [run(work, n, a.steps, a.every, a.cfd_ranks, a.dem_ranks, ex) for ex in a.exchange for n in a.particles]
+    cols = ["exchange", "particles", "cells", "every", "total", "dem", "fluid", "coupling", "fraction", "mapping", "sampling",
             "deposit", "dem_side", "bytes_per_particle"]
     print("coupling cost per coupling step (%d DEM x %d CFD ranks, %d DEM steps per fluid step), seconds:"
           % (a.dem_ranks, a.cfd_ranks, a.every))
-    print("%10s %7s %9s %9s %9s %9s %8s | %9s %9s %9s %9s | %6s" % (
-        "particles", "cells", "total", "DEM", "fluid", "coupling", "fraction", "map+void", "sampling", "deposit",
+    print("%9s %10s %7s %9s %9s %9s %9s %8s | %9s %9s %9s %9s | %6s" % (
+        "exchange", "particles", "cells", "total", "DEM", "fluid", "coupling", "fraction", "map+void", "sampling", "deposit",
         "DEM side", "B/part"))
     for r in rows:
-        print("%10d %7d %9.4f %9.4f %9.4f %9.4f %7.1f%% | %9.4f %9.4f %9.4f %9.4f | %6.0f" % (
-            r["particles"], r["cells"], r["total"], r["dem"], r["fluid"], r["coupling"], 100 * r["fraction"],
+        print("%9s %10d %7d %9.4f %9.4f %9.4f %9.4f %7.1f%% | %9.4f %9.4f %9.4f %9.4f | %6.0f" % (
+            r["exchange"], r["particles"], r["cells"], r["total"], r["dem"], r["fluid"], r["coupling"], 100 * r["fraction"],
             r["mapping"], r["sampling"], r["deposit"], r["dem_side"], r["bytes_per_particle"]))
     with open(os.path.join(out_dir, "coupling.csv"), "w", newline="") as f:
         w = csv.DictWriter(f, fieldnames=cols, extrasaction="ignore")
@@ -149,9 +190,11 @@ def main():
     print("written %s" % os.path.join(out_dir, "coupling.csv"))
     plot(os.path.join(out_dir, "coupling.png"), rows, a)
     figures = [("every", a.every), ("dem_ranks", a.dem_ranks), ("cfd_ranks", a.cfd_ranks)]
-    for n, r in zip(a.particles, rows):   # keyed by the requested count (the lattice rounds it)
-        figures += [("coupling_pct_n%d" % n, 100 * r["fraction"]), ("total_s_n%d" % n, r["total"]),
-                    ("bytes_per_particle_n%d" % n, r["bytes_per_particle"])]
+    keys = [(ex, n) for ex in a.exchange for n in a.particles]
+    for (ex, n), r in zip(keys, rows):   # keyed by the requested count (the lattice rounds it)
+        tail = "" if ex == "momentum" else "_" + ex
+        figures += [("coupling_pct_n%d%s" % (n, tail), 100 * r["fraction"]), ("total_s_n%d%s" % (n, tail), r["total"]),
+                    ("bytes_per_particle_n%d%s" % (n, tail), r["bytes_per_particle"])]
     print_result("coupling", figures)
 
 
