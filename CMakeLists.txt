@@ -15,6 +15,8 @@ set(CMAKE_LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
 add_subdirectory(liggghts-plugins/core)
 # Standalone programs on the core (single particle, benchmarks).
 add_subdirectory(liggghts-plugins/apps)
+# Python module xdem on the core (build/python/).
+add_subdirectory(liggghts-plugins/python)
 # LIGGGHTS adapter: fix styles, launcher, preload library.
 add_subdirectory(liggghts-plugins/liggghts)
 add_subdirectory(tools/porosity)
