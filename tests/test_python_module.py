@@ -262,7 +262,8 @@ class PythonModuleErrorsAndViews(unittest.TestCase):
 
     @tu.requires("liggghts-xdem")
     def test_bad_keywords_raise_the_fix_message(self):
-        for args in (self.GOOD + " cells 0", self.GOOD + " celss 4", self.GOOD + " scheme rk4",
+        # (cells: the fix allows at most 1000 for its per-atom columns, the module the core's 100000.)
+        for args in (self.GOOD + " accuracy 0", self.GOOD + " celss 4", self.GOOD + " scheme rk4",
                      self.GOOD.replace("gas_temperature 800", "gas_temperature -5"),
                      self.GOOD + " skeleton_conductivity 0.3", self.GOOD + " composition wood 700"):
             with self.assertRaises(ValueError) as cm:
