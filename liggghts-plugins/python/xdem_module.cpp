@@ -225,16 +225,20 @@ class Batch {
       else
         u = per_particle_vector(gas_velocity, n, "gas_velocity");
     }
-    // The keyword ranges hold for values passed here too (the fix checks its variables so).
-    for (std::size_t k = 0; k < n; ++k) {
-      const std::string where = "(passed to advance, particle " + std::to_string(k) + ")";
-      keys_.check_load("gas_temperature", Tg[k], where);
-      if (!sur.use_velocity) keys_.check_load("heat_transfer_coefficient", alpha[k], where);
-      keys_.check_load(rad_T ? "radiation_temperature" : "incident_radiation", G[k], where);
-      if (sur.mass_transfer.given) keys_.check_load("mass_transfer_coefficient", beta[k], where);
-      for (double x : {Ps[k], Pv[k]})
-        if (!std::isfinite(x)) throw py::value_error("advance: surface_power and volume_power must be finite " + where);
-    }
+    // The keyword ranges hold for values passed here too (the fix checks its variables so);
+    // the message is the table's, built only for a bad value.
+    auto check = [&](const char* key, const std::vector<double>& x) {
+      const xdem::KeySpec* spec = keys_.find(key);
+      for (std::size_t k = 0; k < n; ++k)
+        if (!spec->admits(x[k])) keys_.check_load(key, x[k], "(passed to advance, particle " + std::to_string(k) + ")");
+    };
+    check("gas_temperature", Tg);
+    if (!sur.use_velocity) check("heat_transfer_coefficient", alpha);
+    check(rad_T ? "radiation_temperature" : "incident_radiation", G);
+    if (sur.mass_transfer.given) check("mass_transfer_coefficient", beta);
+    for (std::size_t k = 0; k < n; ++k)
+      if (!std::isfinite(Ps[k]) || !std::isfinite(Pv[k]))
+        throw py::value_error("advance: surface_power and volume_power must be finite (particle " + std::to_string(k) + ")");
     for (std::size_t k = 0; k < n; ++k) {  // the film of each particle: one place, ParticleCase::film
       const double du[3] = {u[3 * k] - v[3 * k], u[3 * k + 1] - v[3 * k + 1], u[3 * k + 2] - v[3 * k + 2]};
       const xdem::Film f = case_.film(*solver_, R_[k], Tg[k], alpha[k],
