@@ -117,20 +117,20 @@ xdem::ParticleCase read_case(const py::object& keywords, xdem::KeyTable& table) 
 }
 
 // One value per particle: None gives the default, a scalar or an array of count values.
-std::vector<double> per_particle(const py::object& v, double fallback, std::size_t n, const char* name) {
-  if (v.is_none()) return std::vector<double>(n, fallback);
+void per_particle(const py::object& v, double fallback, std::size_t n, const char* name, std::vector<double>& out) {
+  if (v.is_none()) return out.assign(n, fallback);
   Array a = Array::ensure(v);
   if (!a) throw py::type_error(std::string(name) + ": a number or an array of numbers");
-  if (a.ndim() == 0 || (a.ndim() == 1 && a.shape(0) == 1)) return std::vector<double>(n, a.data()[0]);
+  if (a.ndim() == 0 || (a.ndim() == 1 && a.shape(0) == 1)) return out.assign(n, a.data()[0]);
   if (a.ndim() != 1 || std::size_t(a.shape(0)) != n)
     throw py::value_error(std::string(name) + ": a number or an array of " + std::to_string(n) + " values (one per particle)");
-  return std::vector<double>(a.data(), a.data() + n);
+  out.assign(a.data(), a.data() + n);
 }
 
 // Vectors: (3,) for all particles or (count, 3).
-std::vector<double> per_particle_vector(const py::object& v, std::size_t n, const char* name) {
-  std::vector<double> out(3 * n, 0.0);
-  if (v.is_none()) return out;
+void per_particle_vector(const py::object& v, std::size_t n, const char* name, std::vector<double>& out) {
+  out.assign(3 * n, 0.0);
+  if (v.is_none()) return;
   Array a = Array::ensure(v);
   if (a && a.ndim() == 1 && a.shape(0) == 3) {
     for (std::size_t k = 0; k < n; ++k)
@@ -140,7 +140,6 @@ std::vector<double> per_particle_vector(const py::object& v, std::size_t n, cons
   } else {
     throw py::value_error(std::string(name) + ": 3 components or an array of shape (" + std::to_string(n) + ", 3)");
   }
-  return out;
 }
 
 template <class T>
@@ -169,7 +168,7 @@ class Batch {
       throw py::value_error("density given twice: as the keyword 'density' and as the argument");
     if (!case_.density_given && density.is_none() && !case_.converting())
       throw py::value_error("density: give the keyword 'density' or the argument density= (kg/m3 per particle)");
-    rho_ = per_particle(density, case_.material.density, n_, "density");
+    per_particle(density, case_.material.density, n_, "density", rho_);
     for (double x : rho_)
       if (!(x > 0.0) || !std::isfinite(x)) throw py::value_error("density: must be > 0 (kg/m3), got " + xdem::number_text(x));
     cells_ = case_.settings.cells;
@@ -209,21 +208,25 @@ class Batch {
     refuse(!sur.mass_transfer.given && !mass_transfer_coefficient.is_none(), "mass_transfer_coefficient",
            "needs the keyword mass_transfer_coefficient in the case");
     const std::size_t n = n_;
-    std::vector<double> Tg = per_particle(gas_temperature, sur.gas_temperature.value, n, "gas_temperature");
-    std::vector<double> alpha = per_particle(heat_transfer_coefficient, sur.alpha.value, n, "heat_transfer_coefficient");
+    // Loads and outputs in work arrays of the batch (kept: no allocation per call).
+    Work& w = work_;
+    auto &Tg = w.Tg, &alpha = w.alpha, &G = w.G, &beta = w.beta, &Ps = w.Ps, &Pv = w.Pv, &u = w.u, &v = w.v;
+    per_particle(gas_temperature, sur.gas_temperature.value, n, "gas_temperature", Tg);
+    per_particle(heat_transfer_coefficient, sur.alpha.value, n, "heat_transfer_coefficient", alpha);
     const bool rad_T = sur.radiation_temperature.given;
-    std::vector<double> G = rad_T ? per_particle(radiation_temperature, sur.radiation_temperature.value, n, "radiation_temperature")
-                                  : per_particle(incident_radiation, sur.incident_radiation.value, n, "incident_radiation");
-    std::vector<double> beta = per_particle(mass_transfer_coefficient, sur.mass_transfer.value, n, "mass_transfer_coefficient");
-    std::vector<double> Ps = per_particle(surface_power, 0.0, n, "surface_power");
-    std::vector<double> Pv = per_particle(volume_power, 0.0, n, "volume_power");
-    std::vector<double> u(3 * n), v = per_particle_vector(particle_velocity, n, "particle_velocity");
+    if (rad_T) per_particle(radiation_temperature, sur.radiation_temperature.value, n, "radiation_temperature", G);
+    else per_particle(incident_radiation, sur.incident_radiation.value, n, "incident_radiation", G);
+    per_particle(mass_transfer_coefficient, sur.mass_transfer.value, n, "mass_transfer_coefficient", beta);
+    per_particle(surface_power, 0.0, n, "surface_power", Ps);
+    per_particle(volume_power, 0.0, n, "volume_power", Pv);
+    per_particle_vector(particle_velocity, n, "particle_velocity", v);
+    u.assign(3 * n, 0.0);
     if (sur.use_velocity) {
       if (gas_velocity.is_none())
         for (std::size_t k = 0; k < n; ++k)
           for (int d = 0; d < 3; ++d) u[3 * k + d] = sur.velocity[d].value;
       else
-        u = per_particle_vector(gas_velocity, n, "gas_velocity");
+        per_particle_vector(gas_velocity, n, "gas_velocity", u);
     }
     // The keyword ranges hold for values passed here too (the fix checks its variables so);
     // the message is the table's, built only for a bad value.
@@ -258,8 +261,12 @@ class Batch {
     loads.incident_radiation = G.data();
     loads.surface_power = Ps.data();
     loads.volume_power = Pv.data();
-    std::vector<double> qc(n), qr(n), qs(n), qv(n), bi(n), gas(n * ngas_), h(n), q(n), m(n), dp(n), held(n);
-    std::vector<int> lumped(n), sub(n), psteps(n);
+    auto &qc = w.qc, &qr = w.qr, &qs = w.qs, &qv = w.qv, &bi = w.bi, &gas = w.gas, &h = w.h, &q = w.q, &m = w.m,
+         &dp = w.dp, &held = w.held;
+    auto &lumped = w.lumped, &sub = w.sub, &psteps = w.psteps;
+    for (auto* x : {&qc, &qr, &qs, &qv, &bi, &h, &q, &m, &dp, &held}) x->assign(n, 0.0);
+    gas.assign(n * ngas_, 0.0);
+    for (auto* x : {&lumped, &sub, &psteps}) x->assign(n, 0);
     xdem::ThermalExchange ex;
     ex.q_convection = qc.data();
     ex.q_radiation = qr.data();
@@ -406,6 +413,10 @@ class Batch {
   double time_ = 0.0;
   double totals_[6] = {0, 0, 0, 0, 0, 0};  // J: convection, radiation, surface, volume, reaction, released enthalpy
   std::vector<double> released_;           // kg of each gas
+  struct Work {
+    std::vector<double> Tg, alpha, G, beta, Ps, Pv, u, v, qc, qr, qs, qv, bi, gas, h, q, m, dp, held;
+    std::vector<int> lumped, sub, psteps;
+  } work_;
 };
 
 // A NumPy view of a state vector of the batch (keeps the batch alive).
