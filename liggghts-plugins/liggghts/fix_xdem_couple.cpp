@@ -108,9 +108,7 @@ FixXdemCouple::FixXdemCouple(LAMMPS* lmp, int narg, char** arg)
     host_ = kv.word("host");
     port_ = int(kv.integer("port"));
     if (host_.empty()) address_file_ = kv.word("address_file");
-    if (kv.has("drag") && !xdem::drag_law_from_name(kv.word("drag"), law_))
-      throw xdem::KeyError("keyword 'drag' = '" + kv.word("drag") + "' is unknown; known drag laws: " +
-                           xdem::drag_law_names());
+    if (kv.has("drag")) law_ = xdem::drag_law_of_keyword(kv.word("drag"));
     pressure_gradient_ = kv.flag("pressure_gradient");
     two_way_ = kv.flag("two_way");
     at_centre_ = kv.word("sample") == "centre";

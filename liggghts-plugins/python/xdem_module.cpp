@@ -426,13 +426,6 @@ py::array view(py::object self, std::vector<double>& v, std::vector<py::ssize_t>
   return py::array_t<double>(shape, strides, v.data(), self);
 }
 
-xdem::DragLaw drag_law(const std::string& name) {
-  xdem::DragLaw law;
-  if (!xdem::drag_law_from_name(name, law))
-    throw xdem::KeyError("keyword 'drag' = '" + name + "' is unknown; known drag laws: " + xdem::drag_law_names());
-  return law;
-}
-
 xdem::GasProperties gas_properties(double conductivity, double viscosity, double density, double prandtl) {
   xdem::GasProperties g;
   g.conductivity = conductivity;
@@ -564,7 +557,7 @@ PYBIND11_MODULE(xdem, m) {
   m.def("schiller_naumann_cd", py::vectorize(xdem::schiller_naumann_cd), py::arg("reynolds"));
   m.def("drag_coefficient",
         [](const std::string& law, py::object d, py::object eps, py::object slip, py::object rho, py::object mu) {
-          const xdem::DragLaw l = drag_law(law);
+          const xdem::DragLaw l = xdem::drag_law_of_keyword(law);
           return py::vectorize([l](double d_, double e_, double s_, double r_, double m_) {
             return xdem::drag_coefficient(l, d_, e_, s_, r_, m_);
           })(d, eps, slip, rho, mu);

@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
 
 namespace xdem {
 
@@ -158,6 +159,14 @@ std::string drag_law_names() {
     s += l.name;
   }
   return s;
+}
+
+DragLaw drag_law_of_keyword(const std::string& name, const std::string& keyword) {
+  DragLaw law;
+  if (!drag_law_from_name(name, law))
+    throw std::invalid_argument("keyword '" + keyword + "' = '" + name + "' is unknown; known drag laws: " +
+                                drag_law_names());
+  return law;
 }
 
 double schiller_naumann_cd(double re) {

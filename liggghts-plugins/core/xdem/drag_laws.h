@@ -37,6 +37,9 @@ bool drag_law_from_name(const std::string& name, DragLaw& law);
 const char* drag_law_name(DragLaw law);
 // "schiller_naumann, wen_yu, ..." for error messages.
 std::string drag_law_names();
+// The law of a name given as `keyword`; an unknown name throws std::invalid_argument
+// naming the keyword and the known laws (fix xdem/couple, the Python module).
+DragLaw drag_law_of_keyword(const std::string& name, const std::string& keyword = "drag");
 
 // Isolated-sphere drag coefficient of Schiller & Naumann (1933):
 // 24/Re (1 + 0.15 Re^0.687) for Re < 1000, 0.44 above. Re must be > 0.
