@@ -133,6 +133,31 @@ class PythonModuleAgainstXdemParticle(unittest.TestCase):
             self.assertEqual(self.xdem.Mechanism.parse(m.text()).text(), m.text())
 
 
+class PythonModuleInYade(unittest.TestCase):
+    """The module imported inside YADE (Debian's yade runs /usr/bin/python3): the same batch
+    gives the same numbers there (the same library: equal to the last bit)."""
+
+    @tu.requires("yade")
+    def test_batch_in_yade_script(self):
+        xdem = import_xdem()
+        b = xdem.Batch(INERT, radius=[0.004, 0.005])
+        b.advance(100.0)
+        tmp = tempfile.mkdtemp(prefix="xdem-pyyade-")
+        try:
+            script = os.path.join(tmp, "scene.py")
+            with open(script, "w") as f:
+                f.write("import sys\nsys.path.insert(0, %r)\nimport xdem\n"
+                        "b = xdem.Batch(%r, radius=[0.004, 0.005])\nb.advance(100.0)\n"
+                        "print('MEAN', *[repr(float(x)) for x in b.mean_temperature()])\n" % (PYTHON_DIR, INERT))
+            p = subprocess.run([tu.require("yade"), "-n", "-x", script], stdout=subprocess.PIPE,
+                               stderr=subprocess.STDOUT, text=True, timeout=120, cwd=tmp)
+        finally:
+            shutil.rmtree(tmp, ignore_errors=True)
+        line = [l for l in p.stdout.splitlines() if l.startswith("MEAN ")]
+        self.assertTrue(line, p.stdout[-2000:])
+        self.assertEqual([float(x) for x in line[0].split()[1:]], list(b.mean_temperature()))
+
+
 class PythonModuleAnalytic(unittest.TestCase):
     @classmethod
     def setUpClass(cls):
