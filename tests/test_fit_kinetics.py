@@ -63,6 +63,26 @@ class FitKinetics(unittest.TestCase):
         self.assertGreaterEqual(hits[0], 8)
         self.assertGreaterEqual(hits[1], 8)
 
+    def test_char_yield_fitted_with_the_kinetics(self):
+        # Kung with char yield 0.3 (not the preset's 0.22): A, Ea and the yield from the
+        # curves.  5 noise draws, at least 4 intervals must hold each truth (P(<= 3) = 2.3 %).
+        Y = 0.3
+        clean = []
+        for r in self.RATES:
+            c = programme(r)
+            c["mass"] = self.fk.simulate(c, self.A, self.Ea, char_yield=Y)
+            clean.append(c)
+        hits = np.zeros(3)
+        for seed in range(5):
+            rng = np.random.default_rng(100 + seed)
+            noisy = [dict(c, mass=c["mass"] + rng.normal(0.0, 2e-3, c["mass"].size)) for c in clean]
+            r = self.fk.fit(noisy, guess=(self.A * 4.0, self.Ea * 1.06, 0.22), fit_yield=True)
+            hits += [r["lnA_95"][0] <= np.log(self.A) <= r["lnA_95"][1], r["Ea_95"][0] <= self.Ea <= r["Ea_95"][1],
+                     r["char_yield_95"][0] <= Y <= r["char_yield_95"][1]]
+        tu.report("fit-kinetics with the char yield: truth inside the 95 %% intervals in %d (ln A), %d (Ea), "
+                  "%d (yield) of 5 draws" % tuple(hits))
+        self.assertTrue(np.all(hits >= 4), hits)
+
     def test_friedman_estimate_agrees(self):
         # Friedman: ln(d alpha/dt) = ln(A f(alpha)) - Ea / (R T) at fixed conversion alpha
         # over the heating rates, with the programme temperature (what a TGA reports),

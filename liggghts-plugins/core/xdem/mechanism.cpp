@@ -2,6 +2,7 @@
 #include "mechanism.h"
 
 #include "constants.h"
+#include "keywords.h"
 
 #include <algorithm>
 #include <cmath>
@@ -358,7 +359,8 @@ std::string Mechanism::preset_text(const std::string& name, std::optional<double
     throw std::invalid_argument("char_yield = " + std::to_string(char_yield) + " must be in [0, 1)");
   auto one_step = [&](const char* rname, double A, double Ea, double dh) {
     os << "reaction " << rname << " wood -> ";
-    if (char_yield > 0.0) os << char_yield << " char + " << (1.0 - char_yield) << " gas";
+    // Every digit of a given yield (the stream's 6 digits would round 0.2200002 to 0.22).
+    if (char_yield > 0.0) os << number_text(char_yield) << " char + " << number_text(1.0 - char_yield) << " gas";
     else os << "gas";
     os << " A " << A << " Ea " << Ea << " dh " << dh << "\n";
   };
