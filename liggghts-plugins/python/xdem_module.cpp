@@ -75,6 +75,7 @@ std::vector<xdem::KeyEntry> dict_entries(const py::dict& d, const xdem::KeyTable
     if (!k) {  // the table's own message for an unknown keyword
       std::size_t pos = 0;
       t.split({key}, pos);
+      throw xdem::KeyError("unknown keyword '" + key + "'");
     }
     if (py::isinstance<py::dict>(v)) {
       for (auto e : v.cast<py::dict>()) out.push_back({key, {word_of(e.first), word_of(e.second)}, key});
@@ -112,9 +113,10 @@ xdem::ParticleCase read_case(const py::object& keywords, xdem::KeyTable& table) 
   const xdem::KeyValues v = table.read(entries);
   for (const char* k : {"gas_temperature", "heat_transfer_coefficient", "radiation_temperature", "incident_radiation",
                         "mass_transfer_coefficient", "gas_velocity"})
-    if (v.load(k).variable_valued())
-      throw xdem::KeyError("keyword '" + std::string(k) + "' = 'v_" + v.load(k).variable +
-                           "': the Python module has no variables; give a number and pass values to advance()");
+    for (int c = 0; c < (std::string(k) == "gas_velocity" ? 3 : 1); ++c)
+      if (v.load(k, c).variable_valued())
+        throw xdem::KeyError("keyword '" + std::string(k) + "' = 'v_" + v.load(k, c).variable +
+                             "': the Python module has no variables; give a number and pass values to advance()");
   xdem::ParticleCase pc = xdem::ParticleCase::from_keys(v);
   pc.choose_grid();
   return pc;
