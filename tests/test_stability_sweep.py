@@ -96,7 +96,10 @@ class EnergyBooksAtEquilibrium(unittest.TestCase):
     solve for T itself sat ~2e-10 K off the gas: eps x the step's conductances), so the
     books drifted to 6.1e-7 and 2.6e-6 of the energy moved.  Solved in delta form they hold
     to 5e-9 and 2.3e-8; bound 1e-7, and the drift over the last three output intervals (all at
-    equilibrium) below 1e-9 (was 4.6e-7 for seed 35)."""
+    equilibrium) below 1e-9 (was 4.6e-7 for seed 35).  That drift also hung on the last bit of
+    the outer cell (a re-ordered tridiagonal solve left it one ulp off the gas: 6.7e-9 for
+    the cylinder); with the surface power in difference form, alpha A (T_gas - T) + ..., it is
+    0 for both and the books hold to 4.1e-9 and 5.3e-9."""
     CASES = (
         {"geometry": "slab", "radius": 0.0006823107667264457, "initial_temperature": 931.244475591497,
          "material": {"density": 954.925446766279, "specific_heat": 302.4084582697947,

@@ -28,8 +28,8 @@ void solve_dense(int n, double* A, double* b) {
   for (int k = 0; k < n; ++k) {
     const double piv = A[k * n + k];
     for (int i = k + 1; i < n; ++i) {
+      if (A[i * n + k] == 0.0) continue;  // most species take no part: no division for them
       const double f = A[i * n + k] / piv;
-      if (f == 0.0) continue;
       for (int j = k + 1; j < n; ++j) A[i * n + j] -= f * A[k * n + j];
       b[i] -= f * b[k];
     }
@@ -37,7 +37,7 @@ void solve_dense(int n, double* A, double* b) {
   for (int i = n - 1; i >= 0; --i) {
     double s = b[i];
     for (int j = i + 1; j < n; ++j) s -= A[i * n + j] * b[j];
-    b[i] = std::max(0.0, s / A[i * n + i]);
+    b[i] = std::max(0.0, A[i * n + i] == 1.0 ? s : s / A[i * n + i]);  // 1: a species no reaction consumes
   }
 }
 }  // namespace
@@ -71,19 +71,20 @@ void ThermalSolver::patankar(double hh, const double* yn, const double* coef, do
 }
 
 void ThermalSolver::book_flows(CellStep& cs, double hh, const double* coef, const double* yn, double Ta, double Tb,
-                               bool average) const {
+                               const double* rel_a, const double* rel_b) const {
   // Book exactly the flows f_j = vol hh coef_j y_reactant of the accepted state: reaction
   // heat at the local temperature (eq. 9) besides the sensible energy of the converted
   // condensed mass, of which (plus dh) the gas carries its own enthalpy h_g(T); the rest is
-  // booked as reaction heat (referred to 298.15 K).  average: trapezoid of Ta and Tb.
+  // booked as reaction heat (referred to 298.15 K).  rel_a, rel_b: condensed_release at Ta
+  // and Tb per reaction (evaluated once by the caller); rel_b given: trapezoid of Ta and Tb.
   const auto& sp = mechanism_.species();
   const auto& rx = mechanism_.reactions();
   for (std::size_t j = 0; j < rx.size(); ++j) {
     const int cr = mechanism_.condensed_index(rx[j].reactant);
     if (!(coef[j] > 0.0)) continue;
     const double f = cs.vol * hh * coef[j] * yn[cr];
-    const double rel = average ? 0.5 * (mechanism_.condensed_release(rx[j], Ta) + mechanism_.condensed_release(rx[j], Tb))
-                               : mechanism_.condensed_release(rx[j], Ta);
+    const bool average = rel_b != nullptr;
+    const double rel = average ? 0.5 * (rel_a[j] + rel_b[j]) : rel_a[j];
     const double gain = average ? 0.5 * (mechanism_.gas_gain(rx[j], Ta) + mechanism_.gas_gain(rx[j], Tb))
                                 : mechanism_.gas_gain(rx[j], Ta);
     cs.q += f * (rx[j].dh + rel - gain);
@@ -103,19 +104,21 @@ bool ThermalSolver::mprk_step(const Particle& p, CellStep& cs, double hh, double
   const bool second = settings_.scheme == TimeScheme::trbdf2;
   double* y = cs.y;
   double *ya = w.ya.data(), *yb = w.yb.data(), *ra = w.ra.data(), *rb = w.rb.data(), *rc = w.rc.data();
-  auto released = [&](int j, double Tq) { return mechanism_.condensed_release(rx[j], Tq); };
+  // condensed_release of each active reaction at T0 and T1, evaluated once per step.
+  double *rel0 = w.rel_a.data(), *rel1 = w.rel_b.data();
   const double T0 = Tc;
   for (int j = 0; j < nr; ++j) {
     const int cr = mechanism_.condensed_index(rx[j].reactant);
     ra[j] = (cr >= 0 && y[cr] > 0.0 && rx[j].volume_reaction()) ? rx[j].rate_constant(T0) * order_power(y[cr], rx[j].order) : 0.0;
     rc[j] = ra[j] > 0.0 ? ra[j] / y[cr] : 0.0;
+    if (ra[j] > 0.0) rel0[j] = mechanism_.condensed_release(rx[j], T0);
   }
   const double e0 = cell_energy_density(y, T0);
   patankar(hh, y, rc, ya, w);
   double de1 = 0.0;
   for (int j = 0; j < nr; ++j) {
     const int cr = mechanism_.condensed_index(rx[j].reactant);
-    if (rc[j] > 0.0) de1 += rc[j] * ya[cr] * (rx[j].dh + released(j, T0));
+    if (rc[j] > 0.0) de1 += rc[j] * ya[cr] * (rx[j].dh + rel0[j]);
   }
   double sum1 = 0.0;
   for (int s = 0; s < ns; ++s) sum1 += ya[s];
@@ -128,6 +131,7 @@ bool ThermalSolver::mprk_step(const Particle& p, CellStep& cs, double hh, double
   if (sens > 1.0) return false;
   for (int j = 0; j < nr; ++j) {
     const int cr = mechanism_.condensed_index(rx[j].reactant);
+    if (ra[j] > 0.0) rel1[j] = mechanism_.condensed_release(rx[j], T1);
     rb[j] = (cr >= 0 && ya[cr] > 0.0 && ra[j] > 0.0)
                 ? 0.5 * (ra[j] + rx[j].rate_constant(T1) * order_power(ya[cr], rx[j].order)) / ya[cr]
                 : 0.0;
@@ -136,7 +140,7 @@ bool ThermalSolver::mprk_step(const Particle& p, CellStep& cs, double hh, double
   double de2 = 0.0;
   for (int j = 0; j < nr; ++j) {
     const int cr = mechanism_.condensed_index(rx[j].reactant);
-    if (rb[j] > 0.0) de2 += rb[j] * yb[cr] * (rx[j].dh + 0.5 * (released(j, T0) + released(j, T1)));
+    if (rb[j] > 0.0) de2 += rb[j] * yb[cr] * (rx[j].dh + 0.5 * (rel0[j] + rel1[j]));
   }
   double sum2 = 0.0;
   for (int s = 0; s < ns; ++s) sum2 += yb[s];
@@ -151,7 +155,7 @@ bool ThermalSolver::mprk_step(const Particle& p, CellStep& cs, double hh, double
   const double* coef = second ? rb : rc;
   const double* yn = second ? yb : ya;
   const double e_new = e0 - hh * (second ? de2 : de1);
-  book_flows(cs, hh, coef, yn, T0, T1, second);
+  book_flows(cs, hh, coef, yn, T0, T1, rel0, second ? rel1 : nullptr);
   for (int s = 0; s < ns; ++s) y[s] = yn[s];
   Tc = second ? T2 : T1;
   double sum = 0.0;
@@ -200,7 +204,9 @@ bool ThermalSolver::implicit_reaction_step(const Particle& p, CellStep& cs, doub
   solve_at(Tn, de);
   // Book the flows of the accepted state; the energy residual of the bisection (<= 1e-12
   // relative) goes with the gas so the balance stays exact.
-  book_flows(cs, hh, rc, ya, Tn, Tn, false);
+  for (int j = 0; j < nr; ++j)
+    if (rc[j] > 0.0) w.rel_a[j] = mechanism_.condensed_release(rx[j], Tn);
+  book_flows(cs, hh, rc, ya, Tn, Tn, w.rel_a.data(), nullptr);
   for (int s = 0; s < ns; ++s) y[s] = ya[s];
   cs.h += cs.vol * ((e0 - hh * de) - cell_energy_density(y, Tn));
   Tc = Tn;

@@ -197,6 +197,8 @@ double ThermalSolver::setup_converting(std::size_t k, const ParticleState& state
   w.ra.resize(nr);
   w.rb.resize(nr);
   w.rc.resize(nr);
+  w.rel_a.resize(nr);
+  w.rel_b.resize(nr);
   w.overpressure = 0.0;
   w.step_gas.assign(std::size_t(N) * ng, 0.0);
   w.pore_save.resize(std::size_t(N) * npc);

@@ -9,6 +9,8 @@ namespace xdem {
 
 Polynomial::Polynomial(std::vector<double> coefficients) : c_(std::move(coefficients)) {
   if (c_.empty()) throw std::invalid_argument("polynomial needs at least one coefficient");
+  a_.resize(c_.size());
+  for (std::size_t k = 0; k < c_.size(); ++k) a_[k] = c_[k] / double(k + 1);
 }
 
 double Polynomial::min_on(double Tlo, double Thi) const {

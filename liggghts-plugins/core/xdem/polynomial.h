@@ -10,13 +10,16 @@ namespace xdem {
 
 class Polynomial {
  public:
-  Polynomial() : c_{0.0} {}
-  explicit Polynomial(double constant) : c_{constant} {}
+  Polynomial() : c_{0.0}, a_{0.0} {}
+  explicit Polynomial(double constant) : c_{constant}, a_{constant} {}
   explicit Polynomial(std::vector<double> coefficients);
 
+  // Horner; a constant (most properties) without the loop.  Evaluated per cell and stage,
+  // so kept cheap: the antiderivative's coefficients c_k / (k + 1) are divided once.
   double operator()(double T) const {
+    if (c_.size() == 1) return c_[0];
     double v = 0.0;
-    for (auto it = c_.rbegin(); it != c_.rend(); ++it) v = v * T + *it;
+    for (std::size_t k = c_.size(); k-- > 0;) v = v * T + c_[k];
     return v;
   }
   // Integral from T0 to T1.
@@ -31,11 +34,13 @@ class Polynomial {
 
  private:
   double antiderivative(double T) const {
+    if (a_.size() == 1) return a_[0] * T;
     double v = 0.0;
-    for (std::size_t k = c_.size(); k-- > 0;) v = v * T + c_[k] / double(k + 1);
+    for (std::size_t k = a_.size(); k-- > 0;) v = v * T + a_[k];
     return v * T;
   }
   std::vector<double> c_;
+  std::vector<double> a_;  // c_k / (k + 1)
 };
 
 }  // namespace xdem

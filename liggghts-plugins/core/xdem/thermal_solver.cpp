@@ -22,6 +22,10 @@ const double kBdfA = 1.0 / (kGamma * (2.0 - kGamma));
 const double kBdfB = (1.0 - kGamma) * (1.0 - kGamma) / (kGamma * (2.0 - kGamma));
 // Local truncation error of TR-BDF2: kErrC h^3 y''' (Hosea & Shampine 1996).
 const double kErrC = (-3.0 * kGamma * kGamma + 4.0 * kGamma - 2.0) / (12.0 * (2.0 - kGamma));
+const double kInvGamma = 1.0 / kGamma, kInvOneMinusGamma = 1.0 / (1.0 - kGamma);
+
+// The larger of a and b, NaN if b is NaN (a non-finite update must reach the checks).
+inline double nan_max(double a, double b) { return b <= a ? a : b; }
 
 const double kNewtonTolerance = 1e-9;  // K, change of the last Newton update
 const int kNewtonMaxIterations = 60;
@@ -260,7 +264,8 @@ void ThermalSolver::stage_solve(Particle& p, double ch, const double* rhs, doubl
                                 Work& w, double flux_out[4]) const {
   // Solve  E_i(T) - ch * F_i(T) = rhs_i  for all cells i (one implicit stage) by Newton on
   // E(T), lambda(T) and the surface radiation; F_i = net power into cell i.  On return
-  // w.m, w.b, w.c hold the LU factors of the last matrix (reused by the error estimate).
+  // w holds the factors of the last matrix (reused by the error estimate and, linear, by
+  // the next stage with the same ch).
   const int nc = p.nc;
   const double eps = material_.emissivity;
   const double sigma = kStefanBoltzmann;
@@ -272,36 +277,46 @@ void ThermalSolver::stage_solve(Particle& p, double ch, const double* rhs, doubl
                                fmt(p.R) + " m); reduce the time step or check property polynomials");
     const double Tstar = Ts;
     const double T3 = Tstar * Tstar * Tstar;
-    // Eq. 12 with radiation linearised about T*: power in = Q - S Ts.
-    const double S = p.area * (p.alpha + 4.0 * eps * sigma * T3);
-    const double Q = p.area * (p.alpha * p.Tg + eps * p.G + 3.0 * eps * sigma * T3 * Tstar) + p.Psurf + p.Preact;
-    double c0, c1, KN = 0.0;  // power into the outer cell = c0 - c1 T_last
-    if (p.lumped) {
-      c0 = Q;
-      c1 = S;
-    } else {
+    // Eq. 12 with radiation linearised about T*: power in = Q - S Ts, written as
+    // alpha A (T_gas - Ts) + Qx - Srad Ts so that it is exactly 0 at equilibrium (T = T_gas,
+    // no sources): the books then stay put there whatever the last bit of T (delta form).
+    const double Srad = p.area * 4.0 * eps * sigma * T3;
+    const double S = p.area * p.alpha + Srad;
+    const double Qx = p.area * (eps * p.G + 3.0 * eps * sigma * T3 * Tstar) + p.Psurf + p.Preact;
+    auto surface_net = [&](double Tb) { return p.area * p.alpha * (p.Tg - Tb) + Qx - Srad * Tb; };  // Q - S Tb
+    // Power into the outer cell = share (Q - S T_last), derivative -c1: the surface
+    // temperature is eliminated over the outer half cell (conductance KN).
+    double share = 1.0, c1 = S, KN = 0.0;
+    if (!p.lumped) {
       conductances(p, T, w);
       KN = w.KN;
-      c0 = KN * Q / (KN + S);
+      share = KN / (KN + S);
       c1 = KN * S / (KN + S);
     }
+    // Linear: the matrix depends only on ch, so both TR-BDF2 stages (equal ch) share one
+    // factorisation; only the residual is assembled again.
+    const bool factored = p.linear && w.factored_ch == ch;
     for (int i = 0; i < nc; ++i) {
-      double cap, Ei;
-      if (p.mix) {
-        cap = w.vol[i] * cell_capacity(p.mix + i * p.ns, T[i]);
-        Ei = w.vol[i] * cell_energy_density(p.mix + i * p.ns, T[i]);
-      } else {
-        const double ci = cp(T[i]);
-        if (!(ci > 0.0))
-          throw std::runtime_error("specific_heat is not positive at T = " + fmt(T[i]) + " K");
-        cap = w.vol[i] * p.rho * ci;
-        Ei = w.vol[i] * p.rho * cp.integral(kReferenceTemperature, T[i]);
-      }
+      double Ei;
       const double Kl = (i > 0) ? w.K[i] : 0.0;
       const double Kr = (i < nc - 1) ? w.K[i + 1] : 0.0;
-      w.m[i] = -ch * Kl;  // sub-diagonal, becomes the elimination multiplier
-      w.c[i] = -ch * Kr;
-      w.b[i] = cap + ch * (Kl + Kr);
+      if (p.mix) {
+        Ei = w.vol[i] * cell_energy_density(p.mix + i * p.ns, T[i]);
+        if (!factored) w.b[i] = w.vol[i] * cell_capacity(p.mix + i * p.ns, T[i]);
+      } else {
+        Ei = w.vol[i] * p.rho * cp.integral(kReferenceTemperature, T[i]);
+        if (!factored) {
+          const double ci = cp(T[i]);
+          if (!(ci > 0.0))
+            throw std::runtime_error("specific_heat is not positive at T = " + fmt(T[i]) + " K");
+          w.b[i] = w.vol[i] * p.rho * ci;
+        }
+      }
+      if (!factored) {
+        w.m[i] = -ch * Kl;
+        w.c[i] = -ch * Kr;
+        w.b[i] += ch * (Kl + Kr);
+      }
       // Delta form: the residual rhs - E(T) + ch F(T) with the face fluxes from temperature
       // differences, solved for the change of T.  Solving for T itself rounds to ~eps T times
       // the step's conductances: at equilibrium with steps far above the particle's time
@@ -313,25 +328,18 @@ void ThermalSolver::stage_solve(Particle& p, double ch, const double* rhs, doubl
       if (p.cell_sink) F += p.cell_sink[i];
       w.d[i] = rhs[i] - Ei + ch * F;
     }
-    w.b[nc - 1] += ch * c1;
-    w.d[nc - 1] += ch * (c0 - c1 * T[nc - 1]);
-    // Thomas algorithm; the matrix is an M-matrix (diagonally dominant), no pivoting needed.
-    for (int i = 1; i < nc; ++i) {
-      w.m[i] /= w.b[i - 1];
-      w.b[i] -= w.m[i] * w.c[i - 1];
-      w.d[i] -= w.m[i] * w.d[i - 1];
+    w.d[nc - 1] += ch * share * surface_net(T[nc - 1]);
+    if (!factored) {
+      w.b[nc - 1] += ch * c1;
+      w.factor(nc);
+      w.factored_ch = p.linear ? ch : 0.0;
     }
-    double dT = w.d[nc - 1] / w.b[nc - 1];
-    double maxdT = std::fabs(dT);
-    w.d[nc - 1] = dT;
-    for (int i = nc - 2; i >= 0; --i) {
-      dT = (w.d[i] - w.c[i] * dT) / w.b[i];
-      maxdT = std::max(maxdT, std::fabs(dT));
-      w.d[i] = dT;
-    }
+    w.solve(nc, w.d.data());
+    double maxdT = 0.0;
+    for (int i = 0; i < nc; ++i) maxdT = nan_max(maxdT, std::fabs(w.d[i]));
     for (int i = 0; i < nc; ++i) T[i] += w.d[i];
-    const double Ts_new = p.lumped ? T[0] : (KN * T[nc - 1] + Q) / (KN + S);
-    maxdT = std::max(maxdT, std::fabs(Ts_new - Ts));
+    const double Ts_new = p.lumped ? T[0] : T[nc - 1] + surface_net(T[nc - 1]) / (KN + S);
+    maxdT = nan_max(maxdT, std::fabs(Ts_new - Ts));
     Ts = Ts_new;
     if (!std::isfinite(maxdT))
       throw std::runtime_error("non-finite temperature in the particle energy equation");
@@ -351,23 +359,11 @@ double ThermalSolver::filtered_error(const Particle& p, Work& w, double* r) cons
   // max |(M - ch J)^-1 r| with the factors left by the last stage_solve: the stiff
   // components of an explicit error estimate are damped as by the implicit method
   // itself (Shampine's filtering), so large stable steps are not rejected.
+  // Converting particles: error in energy (cell capacity x dT) per the largest capacity.
   const int nc = p.nc;
-  for (int i = 1; i < nc; ++i) r[i] -= w.m[i] * r[i - 1];
-  double e = r[nc - 1] / w.b[nc - 1];
-  if (p.err_weight) {
-    // Converting particles: error in energy (cell capacity x dT) per the largest capacity.
-    double err = std::fabs(e) * p.err_weight[nc - 1];
-    for (int i = nc - 2; i >= 0; --i) {
-      e = (r[i] - w.c[i] * e) / w.b[i];
-      err = std::max(err, std::fabs(e) * p.err_weight[i]);
-    }
-    return err;
-  }
-  double err = std::fabs(e);
-  for (int i = nc - 2; i >= 0; --i) {
-    e = (r[i] - w.c[i] * e) / w.b[i];
-    err = std::max(err, std::fabs(e));
-  }
+  w.solve(nc, r);
+  double err = 0.0;
+  for (int i = 0; i < nc; ++i) err = nan_max(err, std::fabs(r[i]) * (p.err_weight ? p.err_weight[i] : 1.0));
   return err;
 }
 
@@ -412,6 +408,7 @@ double ThermalSolver::take_step(Particle& p, const double* T0, double* T1, doubl
     return w.vol[i] * p.rho * cp.integral(kReferenceTemperature, T);
   };
   double f0[4], f1[4], f2[4];
+  w.factored_ch = 0.0;  // capacities and conductances may have changed since the last step
   if (settings_.scheme == TimeScheme::euler) {
     if (estimate) explicit_fluxes(p, T0, w, w.F0.data(), f0);
     for (int i = 0; i < nc; ++i) {
@@ -422,8 +419,9 @@ double ThermalSolver::take_step(Particle& p, const double* T0, double* T1, doubl
     for (int k = 0; k < 4; ++k) q[k] += h * f1[k];
     if (!estimate) return 0.0;
     // Local error of backward Euler: -(h^2/2) E'' ~ -(h/2) (F1 - F0), in energy.
+    const double inv_h = 1.0 / h;
     for (int i = 0; i < nc; ++i) {
-      const double F1 = (cell_energy(i, T1[i]) - w.E0[i]) / h;
+      const double F1 = (cell_energy(i, T1[i]) - w.E0[i]) * inv_h;
       w.d[i] = 0.5 * h * (F1 - w.F0[i]);
     }
     return filtered_error(p, w, w.d.data());
@@ -431,6 +429,7 @@ double ThermalSolver::take_step(Particle& p, const double* T0, double* T1, doubl
   // TR-BDF2.
   explicit_fluxes(p, T0, w, w.F0.data(), f0);
   const double ch1 = 0.5 * kGamma * h;
+  const double inv_ch = 1.0 / ch1;  // the error estimate multiplies: divisions were a visible share
   for (int i = 0; i < nc; ++i) {
     w.E0[i] = cell_energy(i, T0[i]);
     w.rhs1[i] = w.E0[i] + ch1 * w.F0[i];
@@ -439,19 +438,19 @@ double ThermalSolver::take_step(Particle& p, const double* T0, double* T1, doubl
   stage_solve(p, ch1, w.rhs1.data(), w.Tg.data(), w, f1);
   for (int i = 0; i < nc; ++i) {
     const double Eg = cell_energy(i, w.Tg[i]);
-    w.Fg[i] = (Eg - w.rhs1[i]) / ch1;  // F at the stage value, from the stage equation
+    w.Fg[i] = (Eg - w.rhs1[i]) * inv_ch;  // F at the stage value, from the stage equation
     w.rhs2[i] = kBdfA * Eg - kBdfB * w.E0[i];
     T1[i] = w.Tg[i];
   }
-  const double ch2 = kW2 * h;  // equals ch1 for gamma = 2 - sqrt(2): one matrix for both stages
+  const double ch2 = ch1;  // kW2 h = gamma h / 2 for gamma = 2 - sqrt(2): one matrix for both stages
   stage_solve(p, ch2, w.rhs2.data(), T1, w, f2);
   for (int k = 0; k < 4; ++k) q[k] += h * (kW0 * (f0[k] + f1[k]) + kW2 * f2[k]);
   if (!estimate) return 0.0;
   // Local error C h^3 E''' with E''' from the divided differences of F at 0, gamma h, h
   // (the estimate of Hosea & Shampine 1996 for TR-BDF2), then filtered.
   for (int i = 0; i < nc; ++i) {
-    const double F1 = (cell_energy(i, T1[i]) - w.rhs2[i]) / ch2;
-    w.d[i] = kErrC * 2.0 * h * ((F1 - w.Fg[i]) / (1.0 - kGamma) - (w.Fg[i] - w.F0[i]) / kGamma);
+    const double F1 = (cell_energy(i, T1[i]) - w.rhs2[i]) * inv_ch;
+    w.d[i] = kErrC * 2.0 * h * ((F1 - w.Fg[i]) * kInvOneMinusGamma - (w.Fg[i] - w.F0[i]) * kInvGamma);
   }
   return filtered_error(p, w, w.d.data());
 }

@@ -281,7 +281,7 @@ class ThermalSolver {
   bool implicit_reaction_step(const Particle& p, CellStep& cs, double hh, double& Tc, Work& w) const;
   void patankar(double hh, const double* yn, const double* coef, double* x, Work& w) const;
   void book_flows(CellStep& cs, double hh, const double* coef, const double* yn, double Ta, double Tb,
-                  bool average) const;
+                  const double* rel_a, const double* rel_b) const;
   bool dry_cell(int c, double* T, double* Y, Work& w, Tally& tally) const;
   // Stage P: the pore gas (pore_gas.cpp).
   void pore_gas(Particle& p, double* T, double* rho, double h, Work& w, Tally& tally) const;

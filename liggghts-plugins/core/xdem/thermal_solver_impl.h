@@ -47,16 +47,60 @@ struct ThermalSolver::Particle {
 // Scratch arrays, sized once per advance() call.
 struct ThermalSolver::Work {
   explicit Work(int n)
-      : vol(n), lam(n), K(n + 1), m(n), b(n), c(n), d(n), E0(n), rhs1(n), rhs2(n), F0(n), Fg(n),
-        Ta(n), Tg(n) {}
-  std::vector<double> vol, lam, K, m, b, c, d, E0, rhs1, rhs2, F0, Fg, Ta, Tg;
+      : vol(n), lam(n), K(n + 1), m(n), b(n), c(n), lt(n), lb(n), d(n), E0(n), rhs1(n), rhs2(n), F0(n),
+        Fg(n), Ta(n), Tg(n) {}
+  std::vector<double> vol, lam, K, m, b, c, lt, lb, d, E0, rhs1, rhs2, F0, Fg, Ta, Tg;
+  // The tridiagonal matrix of a stage: sub-diagonal m, diagonal b, super-diagonal c (n rows).
+  // factor() eliminates from both ends toward the middle row n / 2 ("burn at both ends"):
+  // the two halves' chains of dependent divisions run side by side, which halves the
+  // latency that bounds a 10-cell solve.  Afterwards b holds the reciprocal pivots and lt,
+  // lb the multipliers of the top and bottom sweeps; solve() overwrites r with the solution.
+  // The matrix is an M-matrix (diagonally dominant): no pivoting needed.
+  void factor(int n) {
+    const int k = n / 2;
+    double *a = m.data(), *bb = b.data(), *cc = c.data();
+    if (k > 0) bb[0] = 1.0 / bb[0];
+    if (k < n - 1) bb[n - 1] = 1.0 / bb[n - 1];
+    for (int i = 1; i < k; ++i) {
+      lt[i] = a[i] * bb[i - 1];
+      bb[i] = 1.0 / (bb[i] - lt[i] * cc[i - 1]);
+    }
+    for (int i = n - 2; i > k; --i) {
+      lb[i] = cc[i] * bb[i + 1];
+      bb[i] = 1.0 / (bb[i] - lb[i] * a[i + 1]);
+    }
+    double pivot = bb[k];
+    if (k > 0) {
+      lt[k] = a[k] * bb[k - 1];
+      pivot -= lt[k] * cc[k - 1];
+    }
+    if (k < n - 1) {
+      lb[k] = cc[k] * bb[k + 1];
+      pivot -= lb[k] * a[k + 1];
+    }
+    bb[k] = 1.0 / pivot;
+  }
+  void solve(int n, double* r) const {
+    const int k = n / 2;
+    const double *a = m.data(), *bb = b.data(), *cc = c.data();
+    for (int i = 1; i < k; ++i) r[i] -= lt[i] * r[i - 1];
+    for (int i = n - 2; i > k; --i) r[i] -= lb[i] * r[i + 1];
+    double x = r[k];
+    if (k > 0) x -= lt[k] * r[k - 1];
+    if (k < n - 1) x -= lb[k] * r[k + 1];
+    r[k] = x * bb[k];
+    for (int i = k - 1; i >= 0; --i) r[i] = (r[i] - cc[i] * r[i + 1]) * bb[i];
+    for (int i = k + 1; i < n; ++i) r[i] = (r[i] - a[i] * r[i - 1]) * bb[i];
+  }
   // Converting particles (sized in advance_converting).
-  std::vector<double> y_start, y_full, y_save, T_save, gas_prod, flow, tally_gas, mat, ya, yb, ra, rb, rc, weight, sink, cell_y0, cell_gas;
+  std::vector<double> y_start, y_full, y_save, T_save, gas_prod, flow, tally_gas, mat, ya, yb, ra, rb, rc, rel_a, rel_b,
+      weight, sink, cell_y0, cell_gas;
   // Resolved pore gas: production per cell and gas of the step, scratch.
   std::vector<double> step_gas, pore_save, pore_new, T_step0, eps_step0;
   double KN = 0.0;
   double overpressure = 0.0;  // converting particles: largest Darcy overpressure of the advance (Pa)
   bool conductances_valid = false;  // constant properties: computed once per particle
+  double factored_ch = 0.0;  // linear stages: m, b (reciprocal pivots), c hold the factors for this ch (0 = none)
 };
 
 // What one split step of a converting particle books (kept until the step is accepted).
@@ -119,7 +163,9 @@ int ThermalSolver::integrate(Particle& p, double interval, double tol, double* h
     }
     return steps;
   }
-  const double expo = 1.0 / (order() + 1);
+  // (tol / err)^(1 / (order + 1)) by sqrt / cbrt: pow was a measurable share of a step.
+  const bool second_order = order() == 2;
+  auto root = [second_order](double x) { return second_order ? std::cbrt(x) : std::sqrt(x); };
   double h = (hint && *hint > 0.0) ? *hint : interval;
   double t = 0.0;
   int attempts = 0;
@@ -158,13 +204,13 @@ int ThermalSolver::integrate(Particle& p, double interval, double tol, double* h
         throw ParticleError("advance: more than max_substeps = " + std::to_string(budget) + " internal steps, last " +
                                 fmt(hs) + " s" + limited_by() + "; raise max_substeps or shorten the interval",
                             t, true);
-      const double fac = err > 0.0 ? 0.9 * std::pow(tol / err, expo) : 5.0;
+      const double fac = err > 0.0 ? 0.9 * root(tol / err) : 5.0;
       // A step shortened only to hit the end of the interval says nothing about h.
       h = std::max(h * (last ? 1.0 : 0.0), hs * std::min(5.0, std::max(0.2, fac)));
     } else {
       restore();
       p.Ts_guess = Ts_save;
-      const double fac = (ok && err > 0.0) ? 0.9 * std::pow(tol / err, expo) : 0.25;
+      const double fac = (ok && err > 0.0) ? 0.9 * root(tol / err) : 0.25;
       h = hs * std::min(0.9, std::max(0.1, fac));
       if (h < 1e-14 * std::max(interval, 1e-300)) {
         // Three causes, three messages (radius for the scale of the particle).
