@@ -248,6 +248,15 @@ void ThermalSolver::conductances(Particle& p, const double* T, Work& w) const {
   if (p.linear && w.conductances_valid) return;
   const int nc = p.nc;
   const double dr = p.R / nc;
+  if (p.linear && !p.mix) {
+    // One conductivity everywhere: the harmonic mean is that value (without its divisions).
+    const double lam = material_.effective_conductivity(T[0]);
+    const double scale = p.Rn * lam / dr;
+    for (int j = 1; j < nc; ++j) w.K[j] = unit_face_area_[j] * scale;
+    w.KN = unit_face_area_[nc] * p.Rn * lam / (0.5 * dr);
+    w.conductances_valid = true;
+    return;
+  }
   if (p.mix)
     for (int i = 0; i < nc; ++i) w.lam[i] = mixture_conductivity(p.mix + i * p.ns, T[i]);
   else
