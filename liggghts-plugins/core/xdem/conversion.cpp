@@ -202,7 +202,7 @@ double ThermalSolver::setup_converting(std::size_t k, const ParticleState& state
   w.overpressure = 0.0;
   w.step_gas.assign(std::size_t(N) * ng, 0.0);
   w.pore_save.resize(std::size_t(N) * npc);
-  cv.gas_step.assign(ng, 0.0);
+  w.gas_step.assign(ng, 0.0);
 
   p = particle_view(k, state, loads, linear_mix_);
   cv.alpha0 = p.alpha;
@@ -236,7 +236,8 @@ double ThermalSolver::setup_converting(std::size_t k, const ParticleState& state
   if (p.lumped) {
     // One cell with the particle's mass of every species and its energy.
     double e = 0.0, V = 0.0;
-    std::vector<double> ybar(ns, 0.0);
+    std::vector<double>& ybar = w.lump_y;  // Work scratch: no allocation per particle
+    ybar.assign(ns, 0.0);
     for (int i = 0; i < N; ++i) {
       V += unit_volume_[i];
       e += unit_volume_[i] * cell_energy_density(Y + i * ns, T[i]);
@@ -244,7 +245,8 @@ double ThermalSolver::setup_converting(std::size_t k, const ParticleState& state
     }
     for (int s = 0; s < ns; ++s) ybar[s] /= V;
     const double T0 = cell_temperature(ybar.data(), e / V, mean_temperature(T));
-    std::vector<double> pbar(npc, 0.0);
+    std::vector<double>& pbar = w.lump_pore;
+    pbar.assign(npc, 0.0);
     for (int i = 0; i < N; ++i)
       for (int s = 0; s < npc; ++s) pbar[s] += unit_volume_[i] * P[i * npc + s] / V;
     for (int i = 0; i < N; ++i) {
@@ -327,7 +329,7 @@ void ThermalSolver::evaporate_sink(const Particle& p, Converting& cv, double h, 
     tally.q_reaction += S + water - vapour;
     tally.h_out += vapour;
     if (cv.npc) w.step_gas[i * ng + gv] += dm;
-    else cv.gas_step[gv] += dm;
+    else w.gas_step[gv] += dm;
   }
 }
 
@@ -426,8 +428,8 @@ void ThermalSolver::advance_converting(std::size_t k, double interval, const Par
     cv.h_out += cv.tally.h_out;
     double b = 0.0;
     for (int g = 0; g < ng; ++g) {
-      gas_total[g] += cv.gas_step[g];
-      b += cv.gas_step[g] * mechanism_.species()[mechanism_.gases()[g]].specific_heat(p.Ts_guess);
+      gas_total[g] += w.gas_step[g];
+      b += w.gas_step[g] * mechanism_.species()[mechanism_.gases()[g]].specific_heat(p.Ts_guess);
     }
     if (cv.tally.pore) ++cv.pore_steps;
     if (cv.blow) *cv.blow = b / (h * p.area);
@@ -444,8 +446,8 @@ void ThermalSolver::advance_converting(std::size_t k, double interval, const Par
   auto step = [&](double h, bool estimate) {
     std::fill(cv.qs, cv.qs + 4, 0.0);
     cv.tally = Tally();
-    std::fill(cv.gas_step.begin(), cv.gas_step.end(), 0.0);
-    cv.tally.gas = &cv.gas_step;
+    std::fill(w.gas_step.begin(), w.gas_step.end(), 0.0);
+    cv.tally.gas = &w.gas_step;
     return split_step(p, cv, h, estimate, w);
   };
   // split_step's error is already normalised by the tolerances: accepted when <= 1.

@@ -97,6 +97,8 @@ struct ThermalSolver::Work {
       weight, sink, cell_y0, cell_gas;
   // Resolved pore gas: production per cell and gas of the step, scratch.
   std::vector<double> step_gas, pore_save, pore_new, T_step0, eps_step0;
+  std::vector<double> gas_step;  // kg per gas species released in the step tried (here: no allocation per particle)
+  std::vector<double> lump_y, lump_pore;  // a lumped particle's mean composition and pore gas
   double KN = 0.0;
   double overpressure = 0.0;  // converting particles: largest Darcy overpressure of the advance (Pa)
   bool conductances_valid = false;  // constant properties: computed once per particle
@@ -122,7 +124,6 @@ struct ThermalSolver::Converting {
   double q_reaction = 0.0, h_out = 0.0;              // accepted reaction heat and enthalpy carried out
   int pore_steps = 0;
   bool burnt_out = false;
-  std::vector<double> gas_step;                      // kg per gas species released in the step tried
   Tally tally;                                       // of the step tried
 };
 
