@@ -82,6 +82,23 @@ def field(name, internal, boundary, align=False):
 
 # ------------------------------------------------------------------ constant/
 
+def write_column_flow_fields(case, u_superficial):
+    """0/U, 0/p, 0/voidage of a gas column with patches inlet (the gas enters at the
+    superficial velocity u_superficial (m/s, +z) through a distributor: voidage 1 on the
+    face), outlet (fixed pressure 0) and walls (no slip)."""
+    write(case, "U", field("U", "(0 0 %.17g)" % u_superficial, [
+        ("inlet", "type fixedValue; value uniform (0 0 %.17g);" % u_superficial),
+        ("outlet", "type pressureInletOutletVelocity; value uniform (0 0 0);"),
+        ("walls", "type noSlip;")], align=True))
+    write(case, "p", field("p", "0", [
+        ("inlet", "type fixedFluxPressure; value uniform 0;"),
+        ("outlet", "type fixedValue; value uniform 0;"),
+        ("walls", "type fixedFluxPressure; value uniform 0;")], align=True))
+    write(case, "voidage", field("voidage", "1", [
+        ("inlet", "type fixedValue; value uniform 1;"), ("outlet", "type zeroGradient;"),
+        ("walls", "type zeroGradient;")], align=True))
+
+
 def gravity(g):
     """constant/g: the gravity vector (m/s^2)."""
     return "dimensions [0 1 -2 0 0 0 0];\nvalue %s;" % vector(g)

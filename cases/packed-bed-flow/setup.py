@@ -81,19 +81,8 @@ mergePatchPairs ();
 def write_cfd(cfd, p, width, cfd_ranks):
     cells = mesh_lines(p, width)
     foamcase.write(cfd, "blockMeshDict", block_mesh(width, -p["plenum_height"], p["domain_top"], cells))
-    foamcase.write(cfd, "U", foamcase.field("U", "(0 0 %.17g)" % p["superficial_velocity"], [
-        ("inlet", "type fixedValue; value uniform (0 0 %.17g);" % p["superficial_velocity"]),
-        ("outlet", "type pressureInletOutletVelocity; value uniform (0 0 0);"),
-        ("walls", "type noSlip;")], align=True))
-    foamcase.write(cfd, "p", foamcase.field("p", "0", [
-        ("inlet", "type fixedFluxPressure; value uniform 0;"),
-        ("outlet", "type fixedValue; value uniform 0;"),
-        ("walls", "type fixedFluxPressure; value uniform 0;")], align=True))
     # inlet voidage 1: the inlet velocity is superficial (doc/xdemFoam.md, Case set-up)
-    foamcase.write(cfd, "voidage", foamcase.field("voidage", "1", [
-        ("inlet", "type fixedValue; value uniform 1;"),
-        ("outlet", "type zeroGradient;"),
-        ("walls", "type zeroGradient;")], align=True))
+    foamcase.write_column_flow_fields(cfd, p["superficial_velocity"])
     foamcase.write(cfd, "g", foamcase.gravity("(0 0 -9.81)"))
     foamcase.write(cfd, "transportProperties", foamcase.transport_properties(p["rho"], p["mu"]))
     foamcase.write(cfd, "couplingProperties", foamcase.coupling_properties(

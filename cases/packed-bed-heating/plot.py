@@ -22,21 +22,13 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
+from setup_cfd import read_params  # noqa: E402  (params.lig, one reader for both scripts)
+
 CASE = os.path.abspath(sys.argv[1] if len(sys.argv) > 1 else os.path.dirname(os.path.abspath(__file__)))
 
 
 def path(name):
     return os.path.join(CASE, name)
-
-
-def read_params(fname):
-    """'variable NAME index VALUE' lines of params.lig -> {NAME: float}."""
-    p = {}
-    for line in open(fname):
-        m = re.match(r"^variable\s+(\w+)\s+index\s+(\S+)", line)
-        if m:
-            p[m.group(1)] = float(m.group(2))
-    return p
 
 
 def read_log_overrides(fname, p):

@@ -72,17 +72,7 @@ mergePatchPairs ();
 """ % dict(x0=x0, y0=y0, X=X, Y=Y, H=H, nx=nx, ny=ny, nz=nz))
     # The gas enters through a distributor below the bed (voidage 1 at the inlet face):
     # U there is the superficial velocity.
-    foamcase.write(cfd, "U", foamcase.field("U", "(0 0 %.17g)" % p["u_super"], [
-        ("inlet", "type fixedValue; value uniform (0 0 %.17g);" % p["u_super"]),
-        ("outlet", "type pressureInletOutletVelocity; value uniform (0 0 0);"),
-        ("walls", "type noSlip;")], align=True))
-    foamcase.write(cfd, "p", foamcase.field("p", "0", [
-        ("inlet", "type fixedFluxPressure; value uniform 0;"),
-        ("outlet", "type fixedValue; value uniform 0;"),
-        ("walls", "type fixedFluxPressure; value uniform 0;")], align=True))
-    foamcase.write(cfd, "voidage", foamcase.field("voidage", "1", [
-        ("inlet", "type fixedValue; value uniform 1;"), ("outlet", "type zeroGradient;"),
-        ("walls", "type zeroGradient;")], align=True))
+    foamcase.write_column_flow_fields(cfd, p["u_super"])
     # outlet zeroGradient (no backflow here): the energy balance sees exactly what leaves
     foamcase.write(cfd, "T", foamcase.field("T", "%.17g" % p["T0"], [
         ("inlet", "type fixedValue; value uniform %.17g;" % p["T_in"]),
