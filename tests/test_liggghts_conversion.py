@@ -209,6 +209,18 @@ class LiggghtsConversionBadInput(unittest.TestCase):
                          "initial_temperature")
         self.check_error(self.GOOD + " cells", "cells")
 
+    def test_lumped_auto_without_own_convection_warns(self):
+        # heat through heatFlux only (the coupled case): auto would lump every particle
+        args = self.GOOD.replace("heat_transfer_coefficient 10", "heat_transfer_coefficient 0")
+        rc, out = self.run_fix(args)
+        self.assertEqual(rc, 0, out)
+        self.assertIn("lumped never", out)
+        rc, out = self.run_fix(args + " lumped never")
+        self.assertEqual(rc, 0, out)
+        self.assertNotIn("heat_transfer_coefficient 0 with lumped auto", out)
+        rc, out = self.run_fix(self.GOOD)
+        self.assertNotIn("heat_transfer_coefficient 0 with lumped auto", out)
+
     def test_conductivity_keywords(self):
         self.check_error(self.GOOD + " skeleton_conductivity 0.3", "conductivity", "skeleton_conductivity")
         self.check_error(self.GOOD + " char_conductivity 0.1", "char_conductivity", "preset")

@@ -92,6 +92,13 @@ FixXdemConversion::FixXdemConversion(LAMMPS* lmp, int narg, char** arg)
   beta_ = {"mass_transfer_coefficient", sur.mass_transfer};
   if (rad_.spec.given && !(case_.material.emissivity > 0.0))
     error->warning(FLERR, "fix xdem/conversion: radiation given but emissivity is 0: no radiative exchange");
+  // Heat that arrives through heatFlux (fix xdem/couple, contact fixes) is not in this fix's
+  // own Biot number: with no convection of its own, `lumped auto` would lump every particle.
+  if (couple_heatflux_ && case_.settings.lumped == xdem::LumpedMode::automatic && sur.alpha.given &&
+      !sur.alpha.variable_valued() && sur.alpha.value == 0.0 && !sur.use_velocity && comm->me == 0)
+    error->warning(FLERR, "fix xdem/conversion: heat_transfer_coefficient 0 with lumped auto: this fix's own Biot "
+                          "number is 0, so its particles are lumped (isothermal) however strongly heatFlux (e.g. fix "
+                          "xdem/couple heat_transfer) heats them; set 'lumped never' to resolve their profiles");
   if (!h5_file_.empty() && !xdem::h5_available())
     error->fix_error(FLERR, this, "h5_file: this build has no HDF5 (install libhdf5-dev, rebuild)");
   if (!h5_file_.empty() && !h5_every_) h5_every_ = 1000;
