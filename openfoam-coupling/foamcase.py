@@ -5,8 +5,8 @@ The one writer of the cases made by Python: cases/fluidised-bed/setup.py and the
 coupled tests and benchmark (tests/openfoam/xdem_cases.py).  Each dictionary function
 returns the body (the text after the FoamFile header); write() puts the header in
 front and writes the file where OpenFOAM looks for it.  The keywords of
-couplingProperties and transportProperties are documented in doc/xdemFoam.md; the
-mesh (blockMeshDict) stays with each caller, it is the geometry.
+couplingProperties and transportProperties are documented in doc/xdemFoam.md; a
+box mesh is box_block_mesh(), other geometries (blockMeshDict) stay with their caller.
 
 Values: a float is written with 17 significant digits (it reads back exactly), an int
 as an integer, a string as it stands (a rounded literal such as "1e-8", a quoted name).
@@ -81,6 +81,30 @@ def field(name, internal, boundary, align=False):
 
 
 # ------------------------------------------------------------------ constant/
+
+def box_block_mesh(lo, hi, cells, bottom=("inlet", "patch"), top=("outlet", "patch"), sides=("walls", "wall")):
+    """blockMeshDict of the box [lo, hi] (m) with cells (nx, ny, nz) and three patches,
+    each (name, type): the bottom face (z = lo), the top face (z = hi) and the four sides."""
+    (x0, y0, z0), (X, Y, Z) = lo, hi
+    return """
+convertToMeters 1;
+vertices
+(
+    (%(x0).17g %(y0).17g %(z0).17g) (%(X).17g %(y0).17g %(z0).17g) (%(X).17g %(Y).17g %(z0).17g) (%(x0).17g %(Y).17g %(z0).17g)
+    (%(x0).17g %(y0).17g %(Z).17g) (%(X).17g %(y0).17g %(Z).17g) (%(X).17g %(Y).17g %(Z).17g) (%(x0).17g %(Y).17g %(Z).17g)
+);
+blocks ( hex (0 1 2 3 4 5 6 7) (%(nx)d %(ny)d %(nz)d) simpleGrading (1 1 1) );
+edges ();
+boundary
+(
+    %(b)s { type %(bt)s; faces ((0 3 2 1)); }
+    %(t)s { type %(tt)s; faces ((4 5 6 7)); }
+    %(s)s { type %(st)s; faces ((0 4 7 3) (1 2 6 5) (0 1 5 4) (3 7 6 2)); }
+);
+mergePatchPairs ();
+""" % dict(x0=x0, y0=y0, z0=z0, X=X, Y=Y, Z=Z, nx=cells[0], ny=cells[1], nz=cells[2], b=bottom[0], bt=bottom[1],
+           t=top[0], tt=top[1], s=sides[0], st=sides[1])
+
 
 def write_column_flow_fields(case, u_superficial):
     """0/U, 0/p, 0/voidage of a gas column with patches inlet (the gas enters at the

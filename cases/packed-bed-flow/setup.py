@@ -58,29 +58,10 @@ def mesh_lines(p, width):
     return [int(round(v)) for v in n[:3]]
 
 
-def block_mesh(width, z0, z1, cells):
-    return """
-convertToMeters 1;
-vertices
-(
-    (0 0 %(z0).17g) (%(W).17g 0 %(z0).17g) (%(W).17g %(W).17g %(z0).17g) (0 %(W).17g %(z0).17g)
-    (0 0 %(z1).17g) (%(W).17g 0 %(z1).17g) (%(W).17g %(W).17g %(z1).17g) (0 %(W).17g %(z1).17g)
-);
-blocks ( hex (0 1 2 3 4 5 6 7) (%(nx)d %(ny)d %(nz)d) simpleGrading (1 1 1) );
-edges ();
-boundary
-(
-    inlet  { type patch; faces ((0 3 2 1)); }
-    outlet { type patch; faces ((4 5 6 7)); }
-    walls  { type wall;  faces ((0 4 7 3) (1 2 6 5) (0 1 5 4) (3 7 6 2)); }
-);
-mergePatchPairs ();
-""" % dict(W=width, z0=z0, z1=z1, nx=cells[0], ny=cells[1], nz=cells[2])
-
-
 def write_cfd(cfd, p, width, cfd_ranks):
     cells = mesh_lines(p, width)
-    foamcase.write(cfd, "blockMeshDict", block_mesh(width, -p["plenum_height"], p["domain_top"], cells))
+    foamcase.write(cfd, "blockMeshDict", foamcase.box_block_mesh(
+        (0.0, 0.0, -p["plenum_height"]), (width, width, p["domain_top"]), cells))
     # inlet voidage 1: the inlet velocity is superficial (doc/xdemFoam.md, Case set-up)
     foamcase.write_column_flow_fields(cfd, p["superficial_velocity"])
     foamcase.write(cfd, "g", foamcase.gravity("(0 0 -9.81)"))

@@ -52,24 +52,7 @@ def main():
     cfd = os.path.join(CASE, "cfd")
     if os.path.isdir(cfd):
         shutil.rmtree(cfd)
-    X, Y = -x0, -y0
-    foamcase.write(cfd, "blockMeshDict", """
-convertToMeters 1;
-vertices
-(
-    (%(x0).17g %(y0).17g 0) (%(X).17g %(y0).17g 0) (%(X).17g %(Y).17g 0) (%(x0).17g %(Y).17g 0)
-    (%(x0).17g %(y0).17g %(H).17g) (%(X).17g %(y0).17g %(H).17g) (%(X).17g %(Y).17g %(H).17g) (%(x0).17g %(Y).17g %(H).17g)
-);
-blocks ( hex (0 1 2 3 4 5 6 7) (%(nx)d %(ny)d %(nz)d) simpleGrading (1 1 1) );
-edges ();
-boundary
-(
-    inlet  { type patch; faces ((0 3 2 1)); }
-    outlet { type patch; faces ((4 5 6 7)); }
-    walls  { type wall;  faces ((0 4 7 3) (1 2 6 5) (0 1 5 4) (3 7 6 2)); }
-);
-mergePatchPairs ();
-""" % dict(x0=x0, y0=y0, X=X, Y=Y, H=H, nx=nx, ny=ny, nz=nz))
+    foamcase.write(cfd, "blockMeshDict", foamcase.box_block_mesh((x0, y0, 0.0), (-x0, -y0, H), (nx, ny, nz)))
     # The gas enters through a distributor below the bed (voidage 1 at the inlet face):
     # U there is the superficial velocity.
     foamcase.write_column_flow_fields(cfd, p["u_super"])

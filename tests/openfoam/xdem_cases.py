@@ -61,26 +61,11 @@ def write_cfd_case(cfd, size, cells, U_in, dt, end_time, write_interval=None, rh
         shutil.rmtree(cfd)
     x0, y0, z0 = origin
     X, Y, Z = x0 + size[0], y0 + size[1], z0 + size[2]
-    nx, ny, nz = cells
     side_type = "symmetry" if sides == "symmetry" else "wall"
-    _write(cfd, "blockMeshDict", """
-convertToMeters 1;
-vertices
-(
-    (%(x0).17g %(y0).17g %(z0).17g) (%(X).17g %(y0).17g %(z0).17g) (%(X).17g %(Y).17g %(z0).17g) (%(x0).17g %(Y).17g %(z0).17g)
-    (%(x0).17g %(y0).17g %(Z).17g) (%(X).17g %(y0).17g %(Z).17g) (%(X).17g %(Y).17g %(Z).17g) (%(x0).17g %(Y).17g %(Z).17g)
-);
-blocks ( hex (0 1 2 3 4 5 6 7) (%(nx)d %(ny)d %(nz)d) simpleGrading (1 1 1) );
-edges ();
-boundary
-(
-    bottom { type %(bottom_type)s; faces ((0 3 2 1)); }
-    top    { type %(top_type)s; faces ((4 5 6 7)); }
-    sides  { type %(side_type)s; faces ((0 4 7 3) (1 2 6 5) (0 1 5 4) (3 7 6 2)); }
-);
-mergePatchPairs ();
-""" % dict(x0=x0, y0=y0, z0=z0, X=X, Y=Y, Z=Z, nx=nx, ny=ny, nz=nz, side_type=side_type,
-           bottom_type="patch" if (U_in if not isinstance(U_in, (list, tuple)) else True) else "wall", top_type="patch" if top == "outlet" else "wall"))
+    bottom_type = "patch" if (U_in if not isinstance(U_in, (list, tuple)) else True) else "wall"
+    _write(cfd, "blockMeshDict", foamcase.box_block_mesh(
+        (x0, y0, z0), (X, Y, Z), cells, bottom=("bottom", bottom_type),
+        top=("top", "patch" if top == "outlet" else "wall"), sides=("sides", side_type)))
     if isinstance(U_in, (list, tuple)):   # [(t, U), ...]: inlet velocity history (steps)
         table = " ".join("(%.17g (0 0 %.17g))" % (t, u) for t, u in U_in)
         U_bottom = "type uniformFixedValue; uniformValue table (%s); value uniform (0 0 %.17g);" % (table, U_in[0][1])
