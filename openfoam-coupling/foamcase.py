@@ -243,10 +243,11 @@ def thermophysical_properties(species, constant=False, density="ideal", inert=No
 
 def coupling_properties(timeout, voidage_model="divided", shells=3, points_per_shell=10, smoothing_length=0.0,
                         min_voidage=0.3, interpolation="cellPoint", bind_address="127.0.0.1", port=0,
-                        address_file="xdem-coupling.addr", width=0, notes=None):
+                        address_file="xdem-coupling.addr", width=0, notes=None, voidage_rate=None):
     """couplingProperties of xdemFoam: the DEM side's address (port 0: any free port,
     published in address_file), coupling timeout (s), voidage model, diffusion smoothing
-    over smoothing_length (m) when > 0 (else none), minVoidage, interpolation."""
+    over smoothing_length (m) when > 0 (else none), minVoidage, interpolation, voidageRate
+    (None: the solver's default)."""
     rows = [("bindAddress", '"%s"' % bind_address), ("port", port), ("addressFile", '"%s"' % address_file),
             ("timeout", timeout), ("voidageModel", voidage_model),
             ("dividedCoeffs", "{ shells %d; pointsPerShell %d; }" % (shells, points_per_shell))]
@@ -255,6 +256,8 @@ def coupling_properties(timeout, voidage_model="divided", shells=3, points_per_s
     else:
         rows.append(("smoothing", "none"))
     rows += [("minVoidage", min_voidage), ("interpolation", interpolation)]
+    if voidage_rate:
+        rows.append(("voidageRate", voidage_rate))
     return "\n" + _entries(rows, width, notes)
 
 

@@ -1,5 +1,6 @@
 // Pressure equation: continuity d(eps rho)/dt + div(phi) = S (the particles'
-// released gas, kg/(m^3 s)) with
+// released gas, kg/(m^3 s); d(eps)/dt from the particles' velocities, couplingProperties
+// voidageRate) with
 // phi = (eps rho)_f U_f . S and U = HbyA + rAU eps (rho g - grad p).
 volScalarField rAU(1.0/UEqn.A());
 surfaceScalarField epsRhof("epsRhof", fvc::interpolate(epsRho));
@@ -32,7 +33,7 @@ while (pimple.correctNonOrthogonal())
 {
     fvScalarMatrix pEqn
     (
-        fvc::ddt(voidage, rho) + fvc::div(phiHbyA) - fvm::laplacian(Dp, p)
+        coupling.ddtEpsRho(rho) + fvc::div(phiHbyA) - fvm::laplacian(Dp, p)
      ==
         coupling.massSource()
     );
@@ -46,7 +47,7 @@ while (pimple.correctNonOrthogonal())
 }
 
 {
-    volScalarField contErr(fvc::ddt(voidage, rho) + fvc::div(phi) - coupling.massSource());
+    volScalarField contErr(coupling.ddtEpsRho(rho) + fvc::div(phi) - coupling.massSource());
     const scalar rhoRef = gAverage(rho.primitiveField());
     const scalar sumLocalContErr =
         runTime.deltaTValue()*mag(contErr)().weightedAverage(mesh.V()).value()/rhoRef;

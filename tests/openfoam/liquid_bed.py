@@ -29,7 +29,7 @@ G = 9.81
 # eps = 0.65.
 DEFAULTS = dict(d=1e-3, rho_p=2500.0, rho=1000.0, mu=1e-3, n=2000, width=0.010, height=0.080, cells=40,
                 dt=1e-5, every=10, eps_rz=0.65, t_end=0.8, t_avg=0.3, dump_dt=0.005, seed=1,
-                couple_keywords="", timeout=60)
+                couple_keywords="", cfd_extra=None, timeout=60)
 
 
 def terminal_velocity(p):
@@ -98,7 +98,7 @@ def write_case(case, p):
     steps -= steps % p["every"]
     dump_every = int(round(p["dump_dt"] / p["dt"]))
     cfd = dict(size=(W, W, H), cells=(1, 1, p["cells"]), U_in=u, rho=p["rho"], mu=p["mu"], dt=dtf,
-               end_time=steps * p["dt"] + 2 * dtf, timeout=p["timeout"])
+               end_time=steps * p["dt"] + 2 * dtf, timeout=p["timeout"], **(p["cfd_extra"] or {}))
     dem = dict(every=p["every"], dt=p["dt"], steps=steps, move=True, drag="di_felice", timeout=p["timeout"],
                thermo_every=p["every"] * max(1, 1000 // p["every"]), couple_keywords=p["couple_keywords"])
     xc.write_coupled_case(case, cfd, ((0, W), (0, W), (0, H)), initial_particles(p), dem, skin=0.25 * p["d"])

@@ -45,7 +45,7 @@ def write_cfd_case(cfd, size, cells, U_in, dt, end_time, write_interval=None, rh
                    smoothing_length=0.0, min_voidage=0.3, interpolation="cellPoint", timeout=60.0,
                    decomposition=None, probes=None, origin=(0.0, 0.0, 0.0), p_tolerance=1e-10,
                    n_correctors=2, n_outer=1, shells=3, points_per_shell=10, transport=None, energy=None,
-                   inlet_voidage=1.0):
+                   inlet_voidage=1.0, voidage_rate=None):
     """A box [origin, origin+size] with cells (nx, ny, nz), gas entering at z = z0 with the
     superficial velocity U_in (0 = closed bottom wall), leaving at the top (top='outlet':
     fixed pressure 0) or a closed top (top='wall').  sides: 'symmetry' (slip, no wall
@@ -133,7 +133,8 @@ def write_cfd_case(cfd, size, cells, U_in, dt, end_time, write_interval=None, rh
     _write(cfd, "transportProperties", transport or foamcase.transport_properties(rho, mu, energy=bool(energy)))
     _write(cfd, "couplingProperties", foamcase.coupling_properties(
         timeout, voidage_model=voidage_model, shells=shells, points_per_shell=points_per_shell,
-        smoothing_length=smoothing_length, min_voidage=min_voidage, interpolation=interpolation))
+        smoothing_length=smoothing_length, min_voidage=min_voidage, interpolation=interpolation,
+        voidage_rate=voidage_rate))
     functions = ""
     if probes is not None:
         functions = "\n" + foamcase.functions([foamcase.patch_average("bottomPressure", "bottom"),

@@ -83,6 +83,13 @@ Foam::XDEM::particleCoupling::particleCoupling
         mesh, dimensionedScalar("zero", dimless, 0.0),
         zeroGradientFvPatchScalarField::typeName
     ),
+    voidageRate_(dict_.lookupOrDefault<word>("voidageRate", "solidFlux")),
+    epsRate_
+    (
+        IOobject("voidageRate", mesh.time().timeName(), mesh),
+        mesh, dimensionedScalar("zero", dimless/dimTime, 0.0),
+        zeroGradientFvPatchScalarField::typeName
+    ),
     Ksp_
     (
         IOobject("Ksp", mesh.time().timeName(), mesh),
@@ -146,6 +153,12 @@ Foam::XDEM::particleCoupling::particleCoupling
         FatalIOErrorInFunction(dict_)
             << "minVoidage = " << minVoidage_ << " must be in (0, 1)"
             << exit(FatalIOError);
+    }
+    if (voidageRate_ != "solidFlux" && voidageRate_ != "mapped")
+    {
+        FatalIOErrorInFunction(dict_)
+            << "voidageRate = " << voidageRate_
+            << " must be solidFlux or mapped" << exit(FatalIOError);
     }
     if (interpolationScheme_ != "cell" && interpolationScheme_ != "cellPoint")
     {
@@ -590,11 +603,107 @@ void Foam::XDEM::particleCoupling::mapParticles()
         Info<< "xdemFoam: " << nNew << " particle(s) new to the coupling at t = "
             << mesh_.time().value() << " s: kept out of d(voidage)/dt" << endl;
     }
+    // Continuity's d(eps)/dt.  mapped: the difference of two mappings, which jumps
+    // whenever a piece of a particle crosses a face (a pressure spike of order
+    // rho (V_piece/(A dt)) / dt; measured on a water-fluidised bed: the summed
+    // pressure-gradient force on the particles flips sign every fluid step with a
+    // standard deviation of 0.8x the bed weight at dt 1e-4 s, 10x at 2e-5 s).
+    // solidFlux: the same rate from the particles' velocities, smooth in time.
+    if (voidageRate_ == "mapped")
+    {
+        epsRate_.primitiveFieldRef() =
+            (eps_.primitiveField() - eps_.oldTime().primitiveField())/mesh_.time().deltaTValue();
+    }
+    else
+    {
+        solidFluxRate();
+    }
+    epsRate_.correctBoundaryConditions();
     reduce(nParticles, sumOp<label>());
     reduce(particleVolume, sumOp<scalar>());
     lastParticleVolume_ = particleVolume;
     particleSteps_ += nParticles;
     tMap_ += wallSeconds() - t0;
+}
+
+
+void Foam::XDEM::particleCoupling::solidFluxRate()
+{
+    // Particles new to the coupling (and the first mapping) bring no d(eps)/dt, like
+    // the mapped rate; particles that disappear take none with them.
+    const int cols = cpl::layout_columns(endpoint_->particle_layout());
+    const scalarField& V = mesh_.V();
+    const scalar dt = mesh_.time().deltaTValue();
+    volVectorField flux
+    (
+        IOobject("solidVolumeFlux", mesh_.time().timeName(), mesh_),
+        mesh_, dimensionedVector("zero", dimVelocity, Zero)
+    );
+    volScalarField rate
+    (
+        IOobject("solidFractionRate", mesh_.time().timeName(), mesh_),
+        mesh_, dimensionedScalar("zero", dimless/dimTime, 0.0),
+        zeroGradientFvPatchScalarField::typeName
+    );
+    vectorField& q = flux.primitiveFieldRef();
+    scalarField& r = rate.primitiveFieldRef();
+    for (const Incoming& in : in_)
+    {
+        for (label i = 0; i < label(in.block.rows); ++i)
+        {
+            const double* row = &in.block.data[size_t(i)*cols];
+            const label id = label(row[pId_]);
+            const scalar d = row[pD_];
+            const scalar vp = constant::mathematical::pi/6.0*d*d*d;
+            auto it = lastVolume_.find(id);
+            const bool known = it != lastVolume_.end() && !(pNew_ >= 0 && row[pNew_] > 0.5);
+            const scalar dv = known ? vp - it->second : 0;
+            lastVolume_[id] = vp;
+            if (!known) continue;
+            const vector v(row[pV_], row[pV_ + 1], row[pV_ + 2]);
+            for (label k = in.start[i]; k < in.start[i + 1]; ++k)
+            {
+                const label c = in.cells[k];
+                q[c] += in.frac[k]*vp/V[c]*v;
+                r[c] += in.frac[k]*dv/(V[c]*dt);
+            }
+        }
+    }
+    flux.correctBoundaryConditions();
+    // No solid volume crosses the domain boundary (walls, inlets, outlets); coupled
+    // patches (processor, cyclic) carry it, symmetry planes have no normal part.
+    surfaceScalarField phis(fvc::interpolate(flux) & mesh_.Sf());
+    forAll(phis.boundaryField(), patchi)
+    {
+        if (!phis.boundaryField()[patchi].coupled())
+        {
+            phis.boundaryFieldRef()[patchi] = 0;
+        }
+    }
+    // da/dt = -div(a u_s) + (own volume change); smoothed like a (a linear operator).
+    rate.primitiveFieldRef() = r - fvc::div(phis)().primitiveField();
+    rate.correctBoundaryConditions();
+    smoothing_->smooth(rate);
+    // Where the lower bound clips eps the mapped field does not follow the particles:
+    // there the mapped difference keeps continuity consistent with eps.
+    const scalarField& e = eps_.primitiveField();
+    const scalarField& eo = eps_.oldTime().primitiveField();
+    scalarField& er = epsRate_.primitiveFieldRef();
+    forAll(er, c)
+    {
+        const bool clipped = e[c] <= minVoidage_ || eo[c] <= minVoidage_;
+        er[c] = clipped ? (e[c] - eo[c])/dt : -rate[c];
+    }
+}
+
+
+Foam::tmp<Foam::volScalarField> Foam::XDEM::particleCoupling::ddtEpsRho
+(
+    const volScalarField& rho
+) const
+{
+    const dimensionedScalar dt("dt", dimTime, mesh_.time().deltaTValue());
+    return eps_*(rho - rho.oldTime())/dt + rho.oldTime()*epsRate_;
 }
 
 

@@ -89,6 +89,8 @@ class particleCoupling
 
     volScalarField& eps_;
     volScalarField solid_;     // mapped solid volume fraction
+    word voidageRate_;         // d(eps)/dt of continuity: solidFlux or mapped
+    volScalarField epsRate_;   // d(eps)/dt of this step (1/s)
     volScalarField Ksp_;       // implicit drag coefficient per volume (kg/m^3/s)
     volVectorField Fexp_;      // explicit remainder per volume (N/m^3)
     volScalarField Hsp_;       // implicit heat-exchange coefficient per volume (W/(m^3 K))
@@ -112,6 +114,7 @@ class particleCoupling
     std::vector<Incoming> in_;
     std::vector<cpl::Block> src_;  // SOURCES rows of this step, per DEM rank
     std::unordered_map<label, label> lastCell_;   // particle id -> cell
+    std::unordered_map<label, scalar> lastVolume_;   // particle id -> volume at the last step
     label step_;
     scalar stepStartTime_;      // s since the first coupling step
     scalar couplingStartTime_;  // fluid time of the first coupling step
@@ -142,6 +145,9 @@ class particleCoupling
         const volScalarField& f, const volScalarField& diffusivity, scalar& gross
     ) const;
     void renormalise();
+    // epsRate_ of voidageRate solidFlux: d(eps)/dt = div(a u_s) - (da/dt of the particles' own
+    // volume change), a the solid fraction, from the particles' velocities and the weights.
+    void solidFluxRate();
 
     // Where and how long this side listens, from couplingProperties (defaults if absent).
     static cpl::CfdConfig listenConfig(const Time& runTime, const dictionary& dict);
@@ -174,6 +180,9 @@ public:
     );
     //- Phase 3: exchange coefficients; fills Ksp and Fexp (and Hsp, Hexp).
     void receiveSources();
+    //- d(eps rho)/dt of continuity (Euler): eps (rho - rho_o)/dt + rho_o d(eps)/dt, with
+    //  d(eps)/dt of voidageRate (mapped: (eps - eps_o)/dt, i.e. fvc::ddt(eps, rho)).
+    tmp<volScalarField> ddtEpsRho(const volScalarField& rho) const;
     //- Particle momentum source of the fluid: -Ksp U - Fexp.
     tmp<fvVectorMatrix> momentumSource(volVectorField& U) const;
     //- Particle heat and released enthalpy into the gas enthalpy h (W/m^3):
