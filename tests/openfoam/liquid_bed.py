@@ -72,13 +72,15 @@ def di_felice_homogeneous_voidage(p, u):
 
 
 def initial_particles(p):
-    """A jittered simple lattice at the Richardson-Zaki voidage (the bed starts near its
-    equilibrium), 9 x 9 per layer, periodic in x and y."""
+    """A jittered lattice at the Richardson-Zaki voidage (the bed starts near its
+    equilibrium), periodic in x and y."""
     rng = np.random.default_rng(p["seed"])
-    nxy = 9
+    nxy = int(round(p["width"] / (1.1 * p["d"])))
     s = p["width"] / nxy
     vp = math.pi / 6.0 * p["d"] ** 3
     sz = nxy * nxy * vp / (p["width"] ** 2 * (1.0 - p["eps_rz"]))
+    if min(s, sz) <= 1.02 * p["d"]:
+        raise ValueError("width %g m: lattice spacing %g x %g m too tight for the voidage" % (p["width"], s, sz))
     jitter = 0.45 * (min(s, sz) - p["d"])
     rows = []
     for k in range(p["n"]):
@@ -124,6 +126,13 @@ def read_positions(path):
     return out
 
 
+def bed_voidage(z, p):
+    """Voidage of the whole bed from its height H = 2 <z> (exact for a homogeneous bed
+    between the distributor and a flat top; robust against the voidage waves a 1-D column
+    develops, which make any fixed slab fluctuate): 1 - N V_p / (A H)."""
+    return 1.0 - len(z) * math.pi / 6.0 * p["d"] ** 3 / (p["width"] ** 2 * 2.0 * float(np.mean(z)))
+
+
 def slab_voidage(z, p):
     """Voidage of the middle half of the bed: bed height H = 2 <z> (a homogeneous bed),
     solid volume between 0.25 H and 0.75 H from the exact sphere-slab volumes."""
@@ -135,13 +144,16 @@ def slab_voidage(z, p):
 
 
 def analyse(case, p):
-    """Time-averaged voidage over the last t_avg, the summed pressure-gradient force's
+    """Time-averaged voidage over the last t_avg (of the bed height, and of the middle
+    slab), the summed pressure-gradient force's
     statistics over the same window (relative to the bed's buoyant weight), the momentum
     balance."""
     dem = os.path.join(case, "dem")
     pos = read_positions(os.path.join(dem, "zpos.txt"))
     t_end = pos[-1][0] * p["dt"]
-    eps = [slab_voidage(z, p) for s, z in pos if s * p["dt"] >= t_end - p["t_avg"] - 1e-12]
+    late = [z for s, z in pos if s * p["dt"] >= t_end - p["t_avg"] - 1e-12]
+    eps = [bed_voidage(z, p) for z in late]
+    eps_mid = [slab_voidage(z, p) for z in late]
     m = xc.read_momentum_dem(dem)
     t = m[:, 1]
     win = t >= t_end - p["t_avg"] - 1e-12
@@ -151,6 +163,6 @@ def analyse(case, p):
     x = fp - fp.mean()
     lag1 = float(np.sum(x[1:] * x[:-1]) / np.sum(x * x)) if np.sum(x * x) > 0 else 0.0
     f, s, imbalance, nsteps = xc.momentum_balance(case)
-    return dict(eps=float(np.mean(eps)), eps_std=float(np.std(eps)), fp_mean=float(fp.mean() / weight),
+    return dict(eps=float(np.mean(eps)), eps_std=float(np.std(eps)), eps_mid=float(np.mean(eps_mid)), fp_mean=float(fp.mean() / weight),
                 fp_std=float(fp.std() / weight), fp_lag1=lag1, imbalance=imbalance, steps=nsteps,
                 eps_series=np.array(eps), fp_series=fp / weight, t_series=t[win])
