@@ -27,8 +27,8 @@ G = 9.81
 # 1e-5 s (Hertz contact time of the default material at 1 cm/s impact ~3e-4 s, so the
 # fluid step of every = 10 is a third of it); U chosen so that Richardson-Zaki gives
 # eps = 0.65.
-DEFAULTS = dict(d=1e-3, rho_p=2500.0, rho=1000.0, mu=1e-3, n=2000, width=0.010, height=0.080, cells=40,
-                dt=1e-5, every=10, eps_rz=0.65, t_end=0.8, t_avg=0.3, dump_dt=0.005, seed=1,
+DEFAULTS = dict(d=1e-3, rho_p=2500.0, rho=1000.0, mu=1e-3, n=2000, width=0.010, height=0.080, cells=40, cells_xy=1,
+                dt=1e-5, every=10, eps_rz=0.65, eps0=0.65, t_end=0.8, t_avg=0.3, dump_dt=0.005, seed=1,
                 couple_keywords="", cfd_extra=None, timeout=60)
 
 
@@ -72,13 +72,13 @@ def di_felice_homogeneous_voidage(p, u):
 
 
 def initial_particles(p):
-    """A jittered lattice at the Richardson-Zaki voidage (the bed starts near its
-    equilibrium), periodic in x and y."""
+    """A jittered lattice at voidage eps0 (the Richardson-Zaki voidage by default: the bed
+    starts near its equilibrium), periodic in x and y."""
     rng = np.random.default_rng(p["seed"])
     nxy = int(round(p["width"] / (1.1 * p["d"])))
     s = p["width"] / nxy
     vp = math.pi / 6.0 * p["d"] ** 3
-    sz = nxy * nxy * vp / (p["width"] ** 2 * (1.0 - p["eps_rz"]))
+    sz = nxy * nxy * vp / (p["width"] ** 2 * (1.0 - p["eps0"]))
     if min(s, sz) <= 1.02 * p["d"]:
         raise ValueError("width %g m: lattice spacing %g x %g m too tight for the voidage" % (p["width"], s, sz))
     jitter = 0.45 * (min(s, sz) - p["d"])
@@ -99,7 +99,7 @@ def write_case(case, p):
     steps = int(round(p["t_end"] / p["dt"]))
     steps -= steps % p["every"]
     dump_every = int(round(p["dump_dt"] / p["dt"]))
-    cfd = dict(size=(W, W, H), cells=(1, 1, p["cells"]), U_in=u, rho=p["rho"], mu=p["mu"], dt=dtf,
+    cfd = dict(size=(W, W, H), cells=(p["cells_xy"], p["cells_xy"], p["cells"]), U_in=u, rho=p["rho"], mu=p["mu"], dt=dtf,
                end_time=steps * p["dt"] + 2 * dtf, timeout=p["timeout"], **(p["cfd_extra"] or {}))
     dem = dict(every=p["every"], dt=p["dt"], steps=steps, move=True, drag="di_felice", timeout=p["timeout"],
                thermo_every=p["every"] * max(1, 1000 // p["every"]), couple_keywords=p["couple_keywords"])
