@@ -7,10 +7,12 @@ per value of --every (DEM steps per fluid step) and per --voidage-rate.  Opt-in 
 
     scripts/bench_fluidisation.py [--every 10 5 2] [--voidage-rate mapped solidFlux]
                                   [--t-end 0.8] [--t-avg 0.3] [--particles 2000] [--work DIR]
+                                  [--smoothing LENGTH]
 
 --voidage-rate: xdemFoam's couplingProperties voidageRate of a run set (solidFlux, the
 default: d(eps)/dt from the particles' velocities; mapped: the difference of two mappings,
-the scheme before); each set is run at every --every.  Runs already finished in --work
+the scheme before); each set is run at every --every.  --smoothing: xdemFoam's diffusion
+smoothing of the voidage over LENGTH (m; 0, the default: none).  Runs already finished in --work
 are reused (only analysed).  Per run it prints the bed voidage of the last t_avg (from the
 bed height H = 2 <z>: 1 - N V_p / (A H); also that of the slab between a quarter and three
 quarters of H from exact sphere-slab volumes, which the voidage waves make noisier), its
@@ -66,6 +68,7 @@ def main():
     ap.add_argument("--t-end", type=float, default=lb.DEFAULTS["t_end"])
     ap.add_argument("--t-avg", type=float, default=lb.DEFAULTS["t_avg"])
     ap.add_argument("--particles", type=int, default=lb.DEFAULTS["n"])
+    ap.add_argument("--smoothing", type=float, default=0.0)
     ap.add_argument("--jobs", type=int, default=2)
     ap.add_argument("--work", default=None)
     a = ap.parse_args()
@@ -83,7 +86,7 @@ def main():
     jobs = []
     for k, v in enumerate(a.variant):
         for e in a.every:
-            jobs.append((k, v, e, dict(base, every=e, cfd_extra=dict(voidage_rate=v))))
+            jobs.append((k, v, e, dict(base, every=e, cfd_extra=dict(voidage_rate=v, smoothing_length=a.smoothing))))
     with concurrent.futures.ThreadPoolExecutor(max_workers=a.jobs) as ex:
         res = list(ex.map(lambda j: run(work, j[3], "%s-e%d" % (j[1], j[2])), jobs))
     rows = []
