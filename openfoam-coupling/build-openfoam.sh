@@ -1,12 +1,12 @@
 #!/usr/bin/env bash
-# Build the OpenFOAM solver xdemFoam with wmake against Debian's packaged
+# Build the OpenFOAM solvers xdemFoam and xdemSolidFoam with wmake against Debian's packaged
 # OpenFOAM v1912 libraries (the package ships no headers and no wmake, so both
 # come from the Debian source tarball, fetched with apt-get source: steps 1-3 below).
 # Called by scripts/bootstrap after the CMake build (it links the coupler
 # library build/lib/libxdem_coupler.a). Idempotent; a few seconds when built.
 #
 # Usage: openfoam-coupling/build-openfoam.sh            (XDEM_BUILD = build dir)
-# Result: $XDEM_BUILD/bin/xdemFoam
+# Result: $XDEM_BUILD/bin/xdemFoam, $XDEM_BUILD/bin/xdemSolidFoam
 # SPDX-License-Identifier: GPL-3.0-or-later
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -95,19 +95,23 @@ if [ ! -f "$OFB/.wmake-ready" ]; then
   log "wmake ready in $(( $(date +%s) - t0 )) s"
 fi
 
-# 4. The solver: sources copied (mtimes kept) so wmake's objects stay out of
-#    the source tree; relink when the coupler library changed.
-mkdir -p "$OFB/xdemFoam" "$BUILD/bin"
-cp -rp "$ROOT/openfoam-coupling/xdemFoam/." "$OFB/xdemFoam/"
-if [ -f "$BUILD/bin/xdemFoam" ] && [ "$BUILD/lib/libxdem_coupler.a" -nt "$BUILD/bin/xdemFoam" ]; then
-  rm -f "$BUILD/bin/xdemFoam"
-fi
+# 4. The solvers (xdemFoam: CFD-DEM; xdemSolidFoam: the structure): sources copied
+#    (mtimes kept) so wmake's objects stay out of the source tree; relink when the
+#    coupler library changed.
+mkdir -p "$BUILD/bin"
 export XDEM_BIN="$BUILD/bin" XDEM_LIB="$BUILD/lib" XDEM_COUPLER_INC="$ROOT/openfoam-coupling/coupler"
-t0=$(date +%s)
-if ! (cd "$OFB/xdemFoam" && wmake -j"$(nproc)" >"$OFB/xdemFoam.log" 2>&1); then
-  grep -E "error|Error" -A3 "$OFB/xdemFoam.log" | head -40 >&2
-  echo "build-openfoam: wmake of xdemFoam failed; full log: $OFB/xdemFoam.log" >&2
-  exit 1
-fi
-[ -x "$BUILD/bin/xdemFoam" ] || { echo "build-openfoam: $BUILD/bin/xdemFoam not produced; see $OFB/xdemFoam.log" >&2; exit 1; }
-log "xdemFoam ready ($BUILD/bin/xdemFoam, $(( $(date +%s) - t0 )) s)"
+for solver in xdemFoam xdemSolidFoam; do
+  mkdir -p "$OFB/$solver"
+  cp -rp "$ROOT/openfoam-coupling/$solver/." "$OFB/$solver/"
+  if [ -f "$BUILD/bin/$solver" ] && [ "$BUILD/lib/libxdem_coupler.a" -nt "$BUILD/bin/$solver" ]; then
+    rm -f "$BUILD/bin/$solver"
+  fi
+  t0=$(date +%s)
+  if ! (cd "$OFB/$solver" && wmake -j"$(nproc)" >"$OFB/$solver.log" 2>&1); then
+    grep -E "error|Error" -A3 "$OFB/$solver.log" | head -40 >&2
+    echo "build-openfoam: wmake of $solver failed; full log: $OFB/$solver.log" >&2
+    exit 1
+  fi
+  [ -x "$BUILD/bin/$solver" ] || { echo "build-openfoam: $BUILD/bin/$solver not produced; see $OFB/$solver.log" >&2; exit 1; }
+  log "$solver ready ($BUILD/bin/$solver, $(( $(date +%s) - t0 )) s)"
+done

@@ -19,11 +19,12 @@ HEADER = "FoamFile\n{\n    version 2.0;\n    format ascii;\n    class %s;\n    o
 LOCATION = {"U": "0", "p": "0", "voidage": "0", "T": "0", "g": "constant", "transportProperties": "constant",
             "thermophysicalProperties": "constant", "reactions": "constant", "thermo.gas": "constant",
             "chemistryProperties": "constant", "turbulenceProperties": "constant",
-            "couplingProperties": "constant", "blockMeshDict": "system", "controlDict": "system",
+            "couplingProperties": "constant", "mechanicalProperties": "constant", "thermalProperties": "constant",
+            "blockMeshDict": "system", "controlDict": "system",
             "fvSchemes": "system", "fvSolution": "system", "decomposeParDict": "system"}
-CLASS = {"U": "volVectorField", "p": "volScalarField", "voidage": "volScalarField", "T": "volScalarField",
+CLASS = {"U": "volVectorField", "D": "volVectorField", "p": "volScalarField", "voidage": "volScalarField", "T": "volScalarField",
          "g": "uniformDimensionedVectorField"}
-DIMENSIONS = {"U": "[0 1 -1 0 0 0 0]", "p": "[1 -1 -2 0 0 0 0]", "voidage": "[0 0 0 0 0 0 0]",
+DIMENSIONS = {"U": "[0 1 -1 0 0 0 0]", "D": "[0 1 0 0 0 0 0]", "p": "[1 -1 -2 0 0 0 0]", "voidage": "[0 0 0 0 0 0 0]",
               "T": "[0 0 0 1 0 0 0]", "k": "[0 2 -2 0 0 0 0]", "epsilon": "[0 2 -3 0 0 0 0]",
               "nut": "[0 2 -1 0 0 0 0]", "alphat": "[1 -1 -1 0 0 0 0]"}
 
@@ -261,14 +262,14 @@ def coupling_properties(timeout, voidage_model="divided", shells=3, points_per_s
 # ------------------------------------------------------------------ system/
 
 def control_dict(end_time, dt, write_interval, write_precision=8, time_precision=6, write_compression=None,
-                 functions=""):
-    """controlDict of xdemFoam: fixed time step dt (s) to end_time, fields written every
-    write_interval steps; functions: text after the entries (see functions())."""
-    return ("\napplication xdemFoam;\nstartFrom startTime;\nstartTime 0;\nstopAt endTime;\nendTime %.17g;\n"
+                 functions="", application="xdemFoam"):
+    """controlDict of xdemFoam (or `application`): fixed time step dt (s) to end_time, fields
+    written every write_interval steps; functions: text after the entries (see functions())."""
+    return ("\napplication %s;\nstartFrom startTime;\nstartTime 0;\nstopAt endTime;\nendTime %.17g;\n"
             "deltaT %.17g;\nwriteControl timeStep;\nwriteInterval %d;\npurgeWrite 0;\nwriteFormat ascii;\n"
             "writePrecision %d;\n%stimeFormat general;\ntimePrecision %d;\nrunTimeModifiable false;\n"
             "adjustTimeStep no;\n%s"
-            % (end_time, dt, write_interval, write_precision,
+            % (application, end_time, dt, write_interval, write_precision,
                "writeCompression %s;\n" % write_compression if write_compression else "", time_precision,
                functions))
 

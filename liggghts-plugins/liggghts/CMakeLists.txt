@@ -30,11 +30,12 @@ add_library(xdem_liggghts SHARED
   fix_xdem_heat_exchange.cpp
   fix_xdem_conduction.cpp
   fix_xdem_radiation.cpp
-  fix_xdem_couple.cpp)
+  fix_xdem_couple.cpp
+  fix_xdem_structure.cpp)
 target_include_directories(xdem_liggghts PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 # xdem_core is static and position independent (core/CMakeLists.txt).
 target_link_libraries(xdem_liggghts PUBLIC LIGGGHTS::LIGGGHTS xdem_core)
-# fix xdem/couple talks to the CFD side through the coupler library.
+# fix xdem/couple and fix xdem/structure talk to the OpenFOAM side through the coupler library.
 target_link_libraries(xdem_liggghts PRIVATE xdem_coupler)
 # HDF5 profile output of fix xdem/conversion: a small writer library on the serial
 # HDF5 (rank 0 writes what the fix gathered); its headers stay inside the writer.

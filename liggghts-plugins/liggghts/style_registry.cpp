@@ -6,6 +6,7 @@
 #include <string>
 
 #include "lammps.h"
+#include "member_access.h"
 #include "modify.h"
 
 // Project fix styles. Adding a style = its header here + one table line below.
@@ -13,6 +14,7 @@
 #include "fix_xdem_conduction.h"
 #include "fix_xdem_radiation.h"
 #include "fix_xdem_couple.h"
+#include "fix_xdem_structure.h"
 
 namespace {
 
@@ -23,23 +25,19 @@ using namespace LAMMPS_NS;
 using FixCreatorFn = Fix *(*)(LAMMPS *, int, char **);
 using FixMap = std::map<std::string, FixCreatorFn>;
 
-// Modify::fix_map is private and LIGGGHTS offers no public way to add a style
-// at run time. Access checks do not apply to the template arguments of an
-// explicit instantiation ([temp.explicit]), so instantiating Expose with
-// &Modify::fix_map is legal and leaves the member pointer in a friend function
-// found by argument-dependent lookup. This changes nothing about the class
-// layout, unlike redefining `private`, which would also risk ABI differences.
-template <class Tag, typename Tag::type Member>
-struct Expose {
-  friend typename Tag::type member_of(Tag) { return Member; }
-};
+}  // namespace
 
+// Modify::fix_map is private and LIGGGHTS offers no public way to add a style
+// at run time: reached through the explicit-instantiation idiom of member_access.h.
 struct ModifyFixMapTag {
-  using type = FixMap *Modify::*;
+  using type = FixMap *LAMMPS_NS::Modify::*;
   friend type member_of(ModifyFixMapTag);
 };
+template struct XdemExpose<ModifyFixMapTag, &LAMMPS_NS::Modify::fix_map>;
 
-template struct Expose<ModifyFixMapTag, &Modify::fix_map>;
+namespace {
+
+using namespace LAMMPS_NS;
 
 // The creator signature LIGGGHTS expects: (lmp, narg, arg) -> new fix.
 template <class T>
@@ -58,6 +56,7 @@ const FixStyle kFixStyles[] = {
     {"xdem/conduction", &create_fix<FixXdemConduction>},
     {"xdem/radiation", &create_fix<FixXdemRadiation>},
     {"xdem/couple", &create_fix<FixXdemCouple>},
+    {"xdem/structure", &create_fix<FixXdemStructure>},
 };
 
 }  // namespace

@@ -104,6 +104,7 @@ DemEndpoint::DemEndpoint(const DemConfig& cfg) : cfg_(cfg), cfd_dt_(0.0), closed
   hello["needs_sample"] = format_layout(cfg.needs_sample);
   hello["needs_update"] = format_layout(cfg.needs_update);
   hello["species"] = format_names(cfg.species);
+  hello["coupling"] = cfg.coupling;
   send_one(*c0, text_message(kHello, hello), cfg.timeout, "HELLO");
   const Message w = receive_one(*c0, cfg.timeout, "WELCOME");
   if (w.type != kWelcome)
@@ -296,6 +297,12 @@ CfdEndpoint::CfdEndpoint(const CfdConfig& cfg, Collectives& coll)
         if (hellos[i].at("dt") != kv.at("dt") || hellos[i].at("every") != kv.at("every") ||
             hellos[i].at("particle_fields") != kv.at("particle_fields"))
           problem = "the DEM ranks disagree on dt, every or fields";
+      const std::string dem_coupling = get_key(kv, "coupling", where);
+      if (problem.empty() && dem_coupling != cfg.coupling)
+        problem = "the DEM side (" + dem_program_ + ") couples a " + dem_coupling + ", this side (" + cfg.program +
+                  ") solves a " + cfg.coupling + ": connect " +
+                  (dem_coupling == kStructureCoupling ? "fix xdem/structure to xdemSolidFoam"
+                                                      : "fix xdem/couple to xdemFoam");
       if (problem.empty() && units != kUnits)
         problem = "DEM side uses units '" + units + "', the coupling needs " + kUnits + " (LIGGGHTS: units si)";
       if (problem.empty() && every_ < 1) problem = "every = " + std::to_string(every_) + " must be >= 1";

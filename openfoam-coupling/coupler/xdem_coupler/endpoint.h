@@ -55,7 +55,8 @@ struct DemConfig {
   Layout needs_sample;       // fields the DEM needs in SAMPLE
   Layout needs_update;       // fields the DEM needs in UPDATE
   std::vector<std::string> species;  // released gas species, in the order of the mdot columns
-  DemConfig() : port(0), timeout(120.0), rank(0), ranks(1), dt(0.0), every(1), time(0.0) {}
+  std::string coupling;      // what the peer solves: kFluidCoupling or kStructureCoupling
+  DemConfig() : port(0), timeout(120.0), rank(0), ranks(1), dt(0.0), every(1), time(0.0), coupling(kFluidCoupling) {}
 };
 
 class DemEndpoint {
@@ -137,7 +138,8 @@ struct CfdConfig {
   Layout sample_fields, update_fields;  // what the CFD sends
   Layout needs_particle, needs_source;  // what the CFD needs
   std::vector<std::string> species;     // gas species the CFD solves (empty: none)
-  CfdConfig() : port(0), timeout(120.0), dt(0.0), time(0.0) {
+  std::string coupling;                 // what this side solves: kFluidCoupling or kStructureCoupling
+  CfdConfig() : port(0), timeout(120.0), dt(0.0), time(0.0), coupling(kFluidCoupling) {
     for (int i = 0; i < 3; ++i) box.lo[i] = box.hi[i] = 0.0;
   }
 };

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
-// XDEM coupling wire protocol, version 2 (documented in openfoam-coupling/README.md).
+// XDEM coupling wire protocol, version 4 (documented in openfoam-coupling/README.md).
 //
 // Knows nothing of LIGGGHTS or OpenFOAM. Public headers stay C++11 so that
 // OpenFOAM v1912 code (compiled with -std=c++11) can include them.
@@ -19,7 +19,8 @@ namespace coupling {
 // of a standard field. Adding a new optional field name does not bump it.
 // 2: heat exchange fields (heat_*_fields below).
 // 3: released gas species: the species lists in HELLO/WELCOME and the species fields.
-const std::uint16_t kProtocolVersion = 3;
+// 4: the structure coupling: HELLO key `coupling` (fluid or structure) and its fields.
+const std::uint16_t kProtocolVersion = 4;
 // First four bytes of every message: 'X' 'D' 'E' 'M'.
 const std::uint32_t kMagic = 0x4D454458u;
 const char* const kUnits = "SI";  // m, kg, s, N, Pa, K
@@ -115,6 +116,16 @@ Layout heat_update_fields();    // heat:1 (W into the particle, sum w alphaA (T_
 // (sum w p, Pa).
 Layout species_source_fields(int n);       // mdot:n hrel:1
 Layout species_sample_fields(int n_cfd);   // Y:n_cfd pg:1
+// Structure coupling (version 4, HELLO `coupling=structure`; fix xdem/structure and
+// xdemSolidFoam), in the PARTICLES and SAMPLE phases only, one row per DEM mesh face:
+// PARTICLES id:1 nodes:9 (reference positions of the face's three nodes, m) F:3 (mean
+// force of the particles on the face over the last coupling interval, N) Q:1 (mean heat
+// into the wall, W); SAMPLE D:9 (displacement of the three nodes, m) U:9 (their velocity,
+// m/s) T:1 (wall temperature at the face centre, K).
+Layout structure_face_fields();   // id:1 nodes:9 F:3 Q:1
+Layout structure_node_fields();   // D:9 U:9 T:1
+const char* const kFluidCoupling = "fluid";
+const char* const kStructureCoupling = "structure";
 // "a,b,c" <-> {"a","b","c"} (species lists of the handshake; empty text: none).
 std::string format_names(const std::vector<std::string>& names);
 std::vector<std::string> parse_names(const std::string& text);

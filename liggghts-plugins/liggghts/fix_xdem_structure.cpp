@@ -1,0 +1,390 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// fix xdem/structure (doc: liggghts-plugins/doc/fix_xdem_structure.md). Thin: the
+// structure's physics is in xdemSolidFoam; here the mesh faces' impulses go out and the
+// node motion comes back.
+#include "fix_xdem_structure.h"
+
+#include "comm.h"
+#include "error.h"
+#include "fix_mesh_surface.h"
+#include "member_access.h"
+#include "modify.h"
+#include "tri_mesh.h"
+#include "update.h"
+#include "xdem/keywords.h"
+#include "xdem_coupler/endpoint.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <limits>
+
+namespace cpl = xdem::coupling;
+using namespace LAMMPS_NS;
+using namespace FixConst;
+
+// The mesh's node and centre storage and its recalculation of normals, edges and areas
+// are not public; a deforming wall needs them (member_access.h).
+struct NodesTag {
+  using type = MultiVectorContainer<double, 3, 3> MultiNodeMesh<3>::*;
+  friend type member_of(NodesTag);
+};
+struct CentresTag {
+  using type = VectorContainer<double, 3> MultiNodeMesh<3>::*;
+  friend type member_of(CentresTag);
+};
+struct RecalcOwnedTag {
+  using type = void (SurfaceMesh<3, 5>::*)();
+  friend type member_of(RecalcOwnedTag);
+};
+struct RecalcGhostTag {
+  using type = void (SurfaceMesh<3, 5>::*)();
+  friend type member_of(RecalcGhostTag);
+};
+template struct XdemExpose<NodesTag, &MultiNodeMesh<3>::node_>;
+template struct XdemExpose<CentresTag, &MultiNodeMesh<3>::center_>;
+template struct XdemExpose<RecalcOwnedTag, &SurfaceMesh<3, 5>::recalcLocalSurfProperties>;
+template struct XdemExpose<RecalcGhostTag, &SurfaceMesh<3, 5>::recalcGhostSurfProperties>;
+
+namespace {
+enum { V_FX, V_FY, V_FZ, V_JX, V_JY, V_JZ, V_DMAX, V_STEPS, NVEC };
+
+VectorContainer<double, 3>* face_forces(TriMesh* mesh) {
+  return mesh->prop().getElementProperty<VectorContainer<double, 3> >("f");
+}
+}  // namespace
+
+FixXdemStructure::FixXdemStructure(LAMMPS* lmp, int narg, char** arg)
+    : Fix(lmp, narg, arg),
+      mesh_fix_(nullptr),
+      mesh_(nullptr),
+      every_(0),
+      port_(0),
+      timeout_(120.0),
+      origin_step_(-1),
+      coupling_step_(0),
+      max_displacement_(0.0) {
+  for (int k = 0; k < 3; ++k) force_sent_[k] = impulse_sent_[k] = 0.0;
+  using K = xdem::KeyKind;
+  xdem::KeyTable keys;
+  keys.add("mesh", K::text, "ID of a fix mesh/surface/stress").must();
+  keys.add("every", K::integer, "DEM steps per solid step").at_least(1).at_most(1e8).must();
+  keys.add("address_file", K::text).preset("xdem-coupling.addr").exclude("host");
+  keys.add("host", K::text).need("port");
+  keys.add("port", K::integer).at_least(1).at_most(65535).need("host");
+  keys.add("timeout", K::number, "s").at_least(0.1).at_most(1e6).preset(120);
+  try {
+    std::size_t pos = 0;
+    const xdem::KeyValues kv = keys.read(keys.split(std::vector<std::string>(arg + 3, arg + narg), pos));
+    mesh_id_ = kv.word("mesh");
+    every_ = int(kv.integer("every"));
+    host_ = kv.word("host");
+    port_ = int(kv.integer("port"));
+    if (host_.empty()) address_file_ = kv.word("address_file");
+    timeout_ = kv.number("timeout");
+  } catch (const std::invalid_argument& e) {
+    error->fix_error(FLERR, this, e.what());
+  }
+  if (strcmp(update->unit_style, "si") != 0)
+    error->fix_error(FLERR, this, "the coupling works in SI units: use 'units si'");
+
+  const int ifix = modify->find_fix(mesh_id_.c_str());
+  if (ifix < 0 || strncmp(modify->fix[ifix]->style, "mesh/surface", 12) != 0)
+    error->fix_error(FLERR, this,
+                     ("keyword 'mesh' = '" + mesh_id_ + "' must be the ID of a fix mesh/surface/stress defined before").c_str());
+  mesh_fix_ = static_cast<FixMeshSurface*>(modify->fix[ifix]);
+  mesh_ = mesh_fix_->triMesh();
+  if (!face_forces(mesh_))
+    error->fix_error(FLERR, this,
+                     ("the mesh of fix " + mesh_id_ + " stores no force per face: define it as fix " + mesh_id_ +
+                      " all mesh/surface/stress ... (stress on)").c_str());
+  if (mesh_->isMoving())
+    error->fix_error(FLERR, this,
+                     ("the mesh of fix " + mesh_id_ + " is moved by another fix (move/mesh): the structure moves it").c_str());
+  // A moving mesh: LIGGGHTS then rebuilds the wall neighbour lists when nodes moved more
+  // than half the skin, and fix wall/gran takes the wall velocity from the node
+  // velocities "v".
+  mesh_->registerMove(false, true, false);
+  if (!mesh_->prop().getElementProperty<MultiVectorContainer<double, 3, 3> >("v"))
+    mesh_->prop().addElementProperty<MultiVectorContainer<double, 3, 3> >("v", "comm_exchange_borders",
+                                                                          "frame_invariant", "restart_no");
+  mesh_->prop().getElementProperty<MultiVectorContainer<double, 3, 3> >("v")->setAll(0.0);
+
+  vector_flag = 1;
+  size_vector = NVEC;
+  global_freq = 1;
+  extvector = 0;
+}
+
+FixXdemStructure::~FixXdemStructure() {
+  if (endpoint_) {
+    endpoint_->finish();
+    if (comm->me == 0) {
+      char buf[400];
+      snprintf(buf, sizeof buf,
+               "fix xdem/structure: %u coupling steps; impulse given to the structure (%.10g %.10g %.10g) N s, "
+               "largest node displacement %.6g m\n",
+               coupling_step_, impulse_sent_[0], impulse_sent_[1], impulse_sent_[2], max_displacement_);
+      if (screen) fputs(buf, screen);
+      if (logfile) fputs(buf, logfile);
+    }
+  }
+}
+
+int FixXdemStructure::setmask() { return INITIAL_INTEGRATE | END_OF_STEP; }
+
+void FixXdemStructure::init() {
+  if (endpoint_ && std::fabs(update->dt - endpoint_->cfd_dt() / every_) > 1e-12 * update->dt)
+    error->fix_error(FLERR, this, "the DEM timestep changed while coupled; the solid step is every x dt");
+  // The wall forces of the setup step must be in the mesh before this fix's setup.
+  const int me = modify->find_fix(id);
+  bool wall_before = false;
+  for (int i = 0; i < me; ++i)
+    if (strncmp(modify->fix[i]->style, "wall/gran", 9) == 0) wall_before = true;
+  if (!wall_before)
+    error->fix_error(FLERR, this, "must come after the fix wall/gran that uses its mesh (define it later)");
+}
+
+[[noreturn]] void FixXdemStructure::coupling_failed(const std::string& what) {
+  if (endpoint_) endpoint_->abort(what);
+  error->one(FLERR, ("fix xdem/structure: " + what).c_str());
+  std::abort();
+}
+
+void FixXdemStructure::connect() {
+  // Every rank knows every face's reference nodes (faces move between ranks).
+  const int nlocal = mesh_->sizeLocal();
+  std::vector<double> mine;
+  mine.reserve(std::size_t(nlocal) * 10);
+  for (int i = 0; i < nlocal; ++i) {
+    mine.push_back(double(mesh_->id(i)));
+    for (int k = 0; k < 3; ++k) {
+      double x[3];
+      mesh_->node(i, k, x);
+      for (int j = 0; j < 3; ++j) mine.push_back(x[j]);
+    }
+  }
+  int n = int(mine.size());
+  std::vector<int> counts(comm->nprocs), offsets(comm->nprocs, 0);
+  MPI_Allgather(&n, 1, MPI_INT, counts.data(), 1, MPI_INT, world);
+  for (int r = 1; r < comm->nprocs; ++r) offsets[r] = offsets[r - 1] + counts[r - 1];
+  std::vector<double> all(std::size_t(offsets.back() + counts.back()));
+  MPI_Allgatherv(mine.data(), n, MPI_DOUBLE, all.data(), counts.data(), offsets.data(), MPI_DOUBLE, world);
+  for (std::size_t p = 0; p + 10 <= all.size(); p += 10) {
+    Face f;
+    std::memset(&f, 0, sizeof f);
+    std::copy(&all[p + 1], &all[p + 10], f.ref);
+    faces_[int(all[p])] = f;
+  }
+
+  cpl::DemConfig cfg;
+  cfg.host = host_;
+  cfg.port = port_;
+  cfg.address_file = address_file_;
+  cfg.timeout = timeout_;
+  cfg.rank = comm->me;
+  cfg.ranks = comm->nprocs;
+  cfg.dt = update->dt;
+  cfg.every = every_;
+  cfg.time = 0.0;
+  cfg.program = "LIGGGHTS 3.8 fix xdem/structure";
+  cfg.coupling = cpl::kStructureCoupling;
+  cfg.particle_fields = cpl::structure_face_fields();
+  cfg.source_fields = cpl::parse_layout("F:3,Q:1");
+  cfg.needs_sample = cpl::parse_layout("dist:1");
+  cfg.needs_update = cpl::structure_node_fields();
+  if (comm->me == 0 && screen)
+    fprintf(screen, "fix xdem/structure: connecting to the structure side (%s, timeout %g s), %d mesh faces\n",
+            address_file_.empty() ? (host_ + ":" + std::to_string(port_)).c_str() : address_file_.c_str(), timeout_,
+            int(faces_.size()));
+  try {
+    endpoint_.reset(new cpl::DemEndpoint(cfg));
+  } catch (const cpl::CouplingError& e) {
+    coupling_failed(e.what());
+  }
+  origin_step_ = update->ntimestep;
+}
+
+void FixXdemStructure::setup(int) {
+  if (endpoint_) return;  // a later run: the coupling goes on
+  connect();
+  // The setup step's wall forces, summed over the ranks holding a face (no reverse
+  // communication of the mesh happens between them and this fix in the setup).
+  mesh_->reverseComm();
+  VectorContainer<double, 3>& f = *face_forces(mesh_);
+  for (int i = 0; i < mesh_->sizeLocal(); ++i) std::copy(f(i), f(i) + 3, faces_[mesh_->id(i)].f_prev);
+  couple();
+  move_nodes(0.0);
+}
+
+void FixXdemStructure::initial_integrate(int) {
+  const long long k = update->ntimestep + 1 - origin_step_;  // the step being taken
+  const long long since = (k - 1) % every_ + 1;               // 1 .. every after a coupling step
+  move_nodes(double(since) / every_);
+}
+
+void FixXdemStructure::end_of_step() {
+  // Impulse of this step as the velocity-Verlet update gave it to the particles:
+  // dt (f_prev + f) / 2 with f the force on the face.
+  const double half_dt = 0.5 * update->dt;
+  VectorContainer<double, 3>& f = *face_forces(mesh_);
+  for (int i = 0; i < mesh_->sizeLocal(); ++i) {
+    Face& face = faces_[mesh_->id(i)];
+    for (int j = 0; j < 3; ++j) {
+      face.impulse[j] += half_dt * (face.f_prev[j] + f(i)[j]);
+      face.f_prev[j] = f(i)[j];
+    }
+  }
+  if ((update->ntimestep - origin_step_) % every_ == 0) couple();
+}
+
+void FixXdemStructure::couple() {
+  const int N = endpoint_->cfd_ranks();
+  const double dt_s = every_ * update->dt;
+  const double t = coupling_step_ * dt_s;
+  // Rows: every face this rank holds (owned and ghost: each needs the motion) and any
+  // face it still holds an impulse of (one that moved to another rank).
+  std::vector<int> rows;
+  const int nall = mesh_->sizeLocal() + mesh_->sizeGhost();
+  for (int i = 0; i < nall; ++i) rows.push_back(mesh_->id(i));
+  for (const auto& kv : faces_)
+    if (kv.second.impulse[0] != 0.0 || kv.second.impulse[1] != 0.0 || kv.second.impulse[2] != 0.0)
+      rows.push_back(kv.first);
+  std::sort(rows.begin(), rows.end());
+  rows.erase(std::unique(rows.begin(), rows.end()), rows.end());
+
+  // Phase 1: each face to every structure rank whose patch box holds its centroid.
+  const cpl::Layout face_layout = cpl::structure_face_fields();
+  const int fcols = cpl::layout_columns(face_layout);
+  std::vector<cpl::Block> out(N);
+  std::vector<std::vector<int> > sent(N);  // row index per block entry
+  for (std::size_t r = 0; r < rows.size(); ++r) {
+    const Face& face = faces_[rows[r]];
+    double c[3];
+    for (int j = 0; j < 3; ++j) c[j] = (face.ref[j] + face.ref[3 + j] + face.ref[6 + j]) / 3.0;
+    bool any = false;
+    for (int s = 0; s < N; ++s) {
+      const cpl::Box& b = endpoint_->cfd_box(s);
+      bool inside = true;
+      for (int j = 0; j < 3; ++j) inside = inside && c[j] >= b.lo[j] && c[j] <= b.hi[j];
+      if (!inside) continue;
+      any = true;
+      sent[s].push_back(int(r));
+      out[s].rows++;
+      out[s].data.push_back(double(rows[r]));
+      out[s].data.insert(out[s].data.end(), face.ref, face.ref + 9);
+      out[s].data.insert(out[s].data.end(), 4, 0.0);  // F, Q: sent in phase 3
+    }
+    if (!any) {
+      char buf[400];
+      snprintf(buf, sizeof buf,
+               "mesh face id %d of fix %s (centroid %g %g %g m) lies outside the structure's coupled patch (its "
+               "bounding box with distanceTolerance, constant/couplingProperties of xdemSolidFoam)",
+               rows[r], mesh_id_.c_str(), c[0], c[1], c[2]);
+      coupling_failed(buf);
+    }
+  }
+  (void)fcols;
+  std::vector<cpl::Block> dist, motion;
+  try {
+    endpoint_->send_particles(coupling_step_, t, out);
+    endpoint_->receive_sample(coupling_step_, dist);
+  } catch (const cpl::CouplingError& e) {
+    coupling_failed(e.what());
+  }
+  // Phase 3: the face's force and heat to the one structure rank nearest to it.
+  std::vector<int> best(rows.size(), -1);
+  std::vector<double> best_dist(rows.size(), std::numeric_limits<double>::max());
+  for (int s = 0; s < N; ++s)
+    for (std::size_t e = 0; e < sent[s].size(); ++e)
+      if (dist[s].data[e] < best_dist[sent[s][e]]) {
+        best_dist[sent[s][e]] = dist[s].data[e];
+        best[sent[s][e]] = s;
+      }
+  std::vector<cpl::Block> loads(N);
+  double local[3] = {0.0, 0.0, 0.0};
+  for (int s = 0; s < N; ++s) {
+    loads[s].rows = out[s].rows;
+    loads[s].data.assign(std::size_t(out[s].rows) * 4, 0.0);
+    for (std::size_t e = 0; e < sent[s].size(); ++e) {
+      const int r = sent[s][e];
+      if (best[r] != s) continue;
+      Face& face = faces_[rows[r]];
+      for (int j = 0; j < 3; ++j) {
+        loads[s].data[4 * e + j] = face.impulse[j] / dt_s;
+        local[j] += face.impulse[j];
+        face.impulse[j] = 0.0;
+      }
+    }
+  }
+  double impulse[3];
+  MPI_Allreduce(local, impulse, 3, MPI_DOUBLE, MPI_SUM, world);
+  for (int j = 0; j < 3; ++j) {
+    force_sent_[j] = impulse[j] / dt_s;
+    impulse_sent_[j] += impulse[j];
+  }
+  try {
+    endpoint_->send_sources(coupling_step_, t, loads);
+    endpoint_->receive_update(coupling_step_, motion);
+  } catch (const cpl::CouplingError& e) {
+    coupling_failed(e.what());
+  }
+  // Phase 4: the nodes' displacement at the next coupling step, their velocity and the
+  // wall temperature, from the structure rank that took the face's load.
+  const cpl::Layout& ul = endpoint_->update_layout();
+  const int ucols = cpl::layout_columns(ul);
+  const int cD = cpl::layout_offset(ul, "D", 9), cU = cpl::layout_offset(ul, "U", 9), cT = cpl::layout_offset(ul, "T", 1);
+  double dmax = 0.0;
+  for (int s = 0; s < N; ++s)
+    for (std::size_t e = 0; e < sent[s].size(); ++e) {
+      const int r = sent[s][e];
+      if (best[r] != s) continue;
+      Face& face = faces_[rows[r]];
+      const double* m = &motion[s].data[e * ucols];
+      for (int j = 0; j < 9; ++j) {
+        face.d_old[j] = face.d_new[j];
+        face.d_new[j] = m[cD + j];
+        face.u[j] = m[cU + j];
+      }
+      for (int k = 0; k < 3; ++k)
+        dmax = std::max(dmax, std::sqrt(m[cD + 3 * k] * m[cD + 3 * k] + m[cD + 3 * k + 1] * m[cD + 3 * k + 1] +
+                                        m[cD + 3 * k + 2] * m[cD + 3 * k + 2]));
+      face.T = m[cT];
+    }
+  MPI_Allreduce(&dmax, &max_displacement_, 1, MPI_DOUBLE, MPI_MAX, world);
+  ++coupling_step_;
+}
+
+void FixXdemStructure::move_nodes(double s) {
+  // Nodes from the displacement of the last coupling step to that of the next one,
+  // linearly in time; the wall velocity is the structure's node velocity.
+  MultiVectorContainer<double, 3, 3>& node = mesh_->*member_of(NodesTag{});
+  VectorContainer<double, 3>& centre = mesh_->*member_of(CentresTag{});
+  double*** v = mesh_->prop().getElementProperty<MultiVectorContainer<double, 3, 3> >("v")->begin();
+  const int nall = mesh_->sizeLocal() + mesh_->sizeGhost();
+  for (int i = 0; i < nall; ++i) {
+    const Face& face = faces_[mesh_->id(i)];
+    double* c = centre(i);
+    c[0] = c[1] = c[2] = 0.0;
+    for (int k = 0; k < 3; ++k)
+      for (int j = 0; j < 3; ++j) {
+        const int q = 3 * k + j;
+        node(i)[k][j] = face.ref[q] + face.d_old[q] + s * (face.d_new[q] - face.d_old[q]);
+        v[i][k][j] = face.u[q];
+        c[j] += node(i)[k][j] / 3.0;
+      }
+  }
+  SurfaceMesh<3, 5>* surface = mesh_;
+  (surface->*member_of(RecalcOwnedTag{}))();
+  (surface->*member_of(RecalcGhostTag{}))();
+  mesh_->updateGlobalBoundingBox();
+}
+
+double FixXdemStructure::compute_vector(int n) {
+  if (n < 3) return force_sent_[n];
+  if (n < 6) return impulse_sent_[n - 3];
+  if (n == V_DMAX) return max_displacement_;
+  return double(coupling_step_);
+}

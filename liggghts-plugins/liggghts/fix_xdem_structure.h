@@ -1,0 +1,75 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// fix xdem/structure: a LIGGGHTS mesh wall (fix mesh/surface/stress) that is the
+// surface of an elastic structure solved by the OpenFOAM solver xdemSolidFoam: every
+// `every` steps the fix sends each face's mean contact force (the impulse of the
+// particles on it over the interval, divided by the interval), receives the
+// displacement and velocity of its nodes and the wall temperature, and moves the mesh
+// nodes so the particles feel the deformed, moving wall.
+// Doc: liggghts-plugins/doc/fix_xdem_structure.md
+#ifndef LMP_FIX_XDEM_STRUCTURE_H
+#define LMP_FIX_XDEM_STRUCTURE_H
+
+#include "fix.h"
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <unordered_map>
+#include <vector>
+
+namespace xdem {
+namespace coupling {
+class DemEndpoint;
+}
+}  // namespace xdem
+
+namespace LAMMPS_NS {
+
+class FixXdemStructure : public Fix {
+ public:
+  FixXdemStructure(class LAMMPS*, int, char**);
+  ~FixXdemStructure();
+  int setmask();
+  void init();
+  void setup(int);
+  void initial_integrate(int);
+  void end_of_step();
+  double compute_vector(int);
+
+ private:
+  // Per mesh face, keyed by its global element id; every rank knows the reference
+  // nodes of all faces, the rest is filled for the faces it holds.
+  struct Face {
+    double ref[9];      // reference nodes (m)
+    double d_old[9];    // node displacement at the last coupling step (m)
+    double d_new[9];    // at the next one (from the structure)
+    double u[9];        // node velocity (m/s)
+    double f_prev[3];   // contact force on the face at the previous step (N)
+    double impulse[3];  // of the particles on the face since the last coupling step (N s)
+    double T;           // wall temperature at the face (K)
+  };
+
+  void connect();
+  void couple();
+  void move_nodes(double s);
+  [[noreturn]] void coupling_failed(const std::string& what);
+
+  std::string mesh_id_;
+  class FixMeshSurface* mesh_fix_;
+  class TriMesh* mesh_;
+  int every_;
+  std::string host_, address_file_;
+  int port_;
+  double timeout_;
+  std::unique_ptr<xdem::coupling::DemEndpoint> endpoint_;
+  std::unordered_map<int, Face> faces_;
+  long long origin_step_;
+  std::uint32_t coupling_step_;
+  // Outputs (f_ID[1..8]): total force sent (N, 3), its impulse over the run (N s, 3),
+  // largest node displacement (m), coupling steps.
+  double force_sent_[3], impulse_sent_[3], max_displacement_;
+};
+
+}  // namespace LAMMPS_NS
+
+#endif
