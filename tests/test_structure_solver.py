@@ -29,8 +29,9 @@ class StaticBeam(unittest.TestCase):
     uniform load q per length, width b): w(L/2) = q L^4/(384 E I) + q L^2/(8 kappa G A),
     kappa = 5/6.  The FV mid-span deflection (mean over the depth) must be within 5 %: beam
     theory neglects the local effects at the clamps (a fully fixed end face is stiffer than
-    the beam's clamp, of relative order (h/L)^2 ~ 0.3 %) and the mesh (100 x 8 cells,
-    second order) adds about 1 %."""
+    the beam's clamp, of relative order (h/L)^2 ~ 0.3 %), the mesh (100 x 8 cells, second
+    order) and the segregated iteration stopped at a residual of 1e-6 (about 2100
+    iterations) add about 1 %."""
 
     L, h, E, nu, q0 = 1.0, 0.05, 2e11, 0.3, 1e5
 
@@ -47,7 +48,7 @@ class StaticBeam(unittest.TestCase):
                  "    frontBack { type empty; }\n}\n" % (traction_free(), -q0))
             sc.write_case(case, ((0, 0, 0), (L, h, 0.01), (nx, ny, 1), patches), D,
                           solidcase.mechanical_properties(7800.0, E, nu, plane_stress=True),
-                          end_time=1, dt=1, write_interval=1, steady=True, n_correctors=40000, tolerance=1e-9)
+                          end_time=1, dt=1, write_interval=1, steady=True, n_correctors=4000, tolerance=1e-6)
             log = sc.run(case, tu.build_dir()).stdout
             Dy = solidcase.read_internal(case, 1, "D")[:, 1].reshape(ny, nx)
         w = -0.5 * (Dy[:, nx // 2 - 1] + Dy[:, nx // 2]).mean()
@@ -82,7 +83,7 @@ class HeatedBar(unittest.TestCase):
                  "    \"(end.*|symY|symZ)\" { type symmetryPlane; }\n    free { type zeroGradient; }\n}\n" % T1)
             sc.write_case(case, ((0, 0, 0), (1.0, 0.1, 0.1), (10, 3, 3), patches), D,
                           solidcase.mechanical_properties(7800.0, E, nu),
-                          end_time=1, dt=1, write_interval=1, steady=True, n_correctors=5000, tolerance=1e-12,
+                          end_time=1, dt=1, write_interval=1, steady=True, n_correctors=2000, tolerance=1e-10,
                           T=T, thermal=solidcase.thermal_properties(False, True, alpha=alpha, Tref=T0))
             sc.run(case, tu.build_dir())
             sigma = solidcase.read_internal(case, 1, "sigma")   # xx xy xz yy yz zz

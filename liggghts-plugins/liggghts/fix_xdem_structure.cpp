@@ -278,11 +278,14 @@ void FixXdemStructure::couple() {
       out[s].data.insert(out[s].data.end(), 4, 0.0);  // F, Q: sent in phase 3
     }
     if (!any) {
-      char buf[400];
+      const cpl::Box& b = endpoint_->cfd_box(0);
+      char buf[600];
       snprintf(buf, sizeof buf,
                "mesh face id %d of fix %s (centroid %g %g %g m) lies outside the structure's coupled patch (its "
-               "bounding box with distanceTolerance, constant/couplingProperties of xdemSolidFoam)",
-               rows[r], mesh_id_.c_str(), c[0], c[1], c[2]);
+               "bounding box widened by distanceTolerance of constant/couplingProperties of xdemSolidFoam%s: %g %g %g "
+               "to %g %g %g m)",
+               rows[r], mesh_id_.c_str(), c[0], c[1], c[2], N > 1 ? ", first structure rank" : "", b.lo[0], b.lo[1],
+               b.lo[2], b.hi[0], b.hi[1], b.hi[2]);
       coupling_failed(buf);
     }
   }

@@ -1,0 +1,144 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
+"""Coupled structure cases of the tests (xdemSolidFoam + LIGGGHTS fix xdem/structure):
+a plate clamped at both ends (2-D section, plane strain) whose top face is a LIGGGHTS
+mesh wall, spheres falling onto it in a box with frictionless side walls."""
+import os
+import subprocess
+import sys
+
+import numpy as np
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+ROOT = os.path.dirname(os.path.dirname(HERE))
+sys.path.insert(0, os.path.join(ROOT, "openfoam-coupling"))
+import foamcase  # noqa: E402
+import solidcase  # noqa: E402
+
+RUN_COUPLED = os.path.join(ROOT, "scripts", "run-coupled")
+
+
+def write_stl(path, L, W, nx, ny, z=0.0):
+    """The plate's top surface z = 0 as nx x ny quads of two triangles, normal +z."""
+    xs, ys = np.linspace(0, L, nx + 1), np.linspace(0, W, ny + 1)
+    with open(path, "w") as f:
+        f.write("solid plate\n")
+        for i in range(nx):
+            for j in range(ny):
+                a, b, c, d = (xs[i], ys[j]), (xs[i + 1], ys[j]), (xs[i + 1], ys[j + 1]), (xs[i], ys[j + 1])
+                for tri in ((a, b, c), (a, c, d)):
+                    f.write(" facet normal 0 0 1\n  outer loop\n")
+                    for p in tri:
+                        f.write("   vertex %.17g %.17g %.17g\n" % (p[0], p[1], z))
+                    f.write("  endloop\n endfacet\n")
+        f.write("endsolid plate\n")
+
+
+def write_plate_case(case, L=0.2, W=0.02, h=0.01, cells=(40, 4), E=5e6, nu=0.3, rho=1000.0, damping=100.0,
+                     dt=1e-5, every=50, steps=20000, d=0.004, rho_p=2500.0, lattice=0.0048, layers=4,
+                     drop=0.002, dem_faces=(20, 2), timeout=60, n_correctors=3, extra_dem="", px=1,
+                     couple=True):
+    """Write CASE/cfd (xdemSolidFoam: the plate x in [0, L], z in [-h, 0], 2-D in y of
+    width W, clamped ends, coupled top patch) and CASE/dem (spheres of diameter d on a
+    simple-cubic lattice of `layers` layers, `drop` above the plate, box walls
+    frictionless).  The DEM prints the particles' momentum every coupling step to
+    momentum.dat and the structure writes postProcessing/xdemStructure/loads.dat."""
+    cfd, dem = os.path.join(case, "cfd"), os.path.join(case, "dem")
+    os.makedirs(dem, exist_ok=True)
+    nx, nz = cells
+    patches = {"xmin": ("clamped", "patch"), "xmax": ("clamped", "patch"), "zmin": ("bottom", "patch"),
+               "zmax": ("top", "patch"), "ymin": ("frontBack", "empty"), "ymax": ("frontBack", "empty")}
+    foamcase.write(cfd, "blockMeshDict", solidcase.box_mesh((0, 0, -h), (L, W, 0), (nx, 1, nz), patches))
+    foamcase.write(cfd, "D", "\ndimensions [0 1 0 0 0 0 0];\ninternalField uniform (0 0 0);\nboundaryField\n{\n"
+                   "    clamped { type fixedValue; value uniform (0 0 0); }\n"
+                   "    \"(top|bottom)\" { type xdemTraction; traction uniform (0 0 0); pressure uniform 0; }\n"
+                   "    frontBack { type empty; }\n}\n")
+    foamcase.write(cfd, "mechanicalProperties", solidcase.mechanical_properties(rho, E, nu, mass_damping=damping))
+    foamcase.write(cfd, "thermalProperties", solidcase.thermal_properties(False, False))
+    solid_dt = every * dt
+    foamcase.write(cfd, "controlDict", foamcase.control_dict(steps * dt * 1.5, solid_dt, 10 ** 9, write_precision=12,
+                                                             application="xdemSolidFoam"))
+    foamcase.write(cfd, "fvSchemes", solidcase.fv_schemes(False))
+    foamcase.write(cfd, "fvSolution", solidcase.fv_solution(n_correctors, 1e-8, d_tolerance=1e-14, rel_tol=0))
+    if couple:
+        foamcase.write(cfd, "couplingProperties", "\npatch top;\ntimeout %g;\n" % timeout)
+    write_stl(os.path.join(dem, "plate.stl"), L, W, *dem_faces)
+    g = 9.81
+    nxl, nyl = int((L - d) / lattice), int((W - d) / lattice)
+    x0, y0 = (L - (nxl - 1) * lattice) / 2, (W - (nyl - 1) * lattice) / 2
+    atoms = []
+    for k in range(layers):
+        for j in range(nyl):
+            for i in range(nxl):
+                atoms.append((x0 + i * lattice, y0 + j * lattice, d / 2 + drop + k * lattice))
+    with open(os.path.join(dem, "particles.data"), "w") as f:
+        f.write("particles\n\n%d atoms\n2 atom types\n\n0 %.17g xlo xhi\n0 %.17g ylo yhi\n%.17g %.17g zlo zhi\n\n"
+                "Atoms\n\n" % (len(atoms), L, W, -0.02, 0.3))
+        for n, (x, y, z) in enumerate(atoms):
+            f.write("%d 1 %.17g %.17g %.17g %.17g %.17g 0 0 0\n" % (n + 1, d, rho_p, x, y, z))
+    mass = rho_p * np.pi / 6 * d ** 3 * len(atoms)
+    walls = "".join("fix w%d all wall/gran model hertz tangential history primitive type 2 %s %.17g\n" % (n, axis, v)
+                    for n, (axis, v) in enumerate((("xplane", 0.0), ("xplane", L), ("yplane", 0.0), ("yplane", W))))
+    structure = ("fix struct all xdem/structure mesh plate every %d address_file ${xdem_address} timeout %g\n"
+                 % (every, timeout)) if couple else ""
+    with open(os.path.join(dem, "in.dem"), "w") as f:
+        f.write("""atom_style granular
+atom_modify map array
+boundary f f f
+newton off
+communicate single vel yes
+units si
+processors %(px)d 1 1
+read_data particles.data
+neighbor %(skin).17g bin
+neigh_modify delay 0
+fix m1 all property/global youngsModulus peratomtype 5e7 5e7
+fix m2 all property/global poissonsRatio peratomtype 0.3 0.3
+fix m3 all property/global coefficientRestitution peratomtypepair 2 0.3 0.3 0.3 0.3
+fix m4 all property/global coefficientFriction peratomtypepair 2 0.5 0.0 0.0 0.0
+pair_style gran model hertz tangential history
+pair_coeff * *
+timestep %(dt).17g
+fix gravi all gravity %(g).17g vector 0 0 -1
+fix plate all mesh/surface/stress file plate.stl type 1
+fix wall all wall/gran model hertz tangential history mesh n_meshes 1 meshes plate
+%(walls)sfix integr all nve/sphere
+%(structure)s%(extra)s
+variable st equal step
+variable pz equal mass(all)*vcm(all,z)
+variable ke equal ke
+fix mom all print %(every)d "${st} ${pz} ${ke}" file momentum.dat screen no title "# step pz(kg m/s) ke(J)"
+thermo_style custom step atoms ke
+thermo 2000
+run %(steps)d
+""" % dict(px=px, skin=0.25 * d, dt=dt, g=g, walls=walls, structure=structure, extra=extra_dem, every=every,
+           steps=steps))
+    return dict(mass=mass, g=g, n=len(atoms), L=L, W=W, h=h, E=E, nu=nu, solid_dt=solid_dt)
+
+
+def run(case, dem_ranks=1, timeout=60, wall_timeout=900, check=True):
+    p = subprocess.run(["/usr/bin/python3", RUN_COUPLED, case, "--solver", "xdemSolidFoam", "--dem-ranks",
+                        str(dem_ranks), "--timeout", str(timeout), "--quiet"], stdout=subprocess.PIPE,
+                       stderr=subprocess.STDOUT, text=True, errors="replace", timeout=wall_timeout)
+    if check and p.returncode != 0:
+        raise RuntimeError("coupled run failed (%d): %s\n--- solid log tail:\n%s\n--- DEM log tail:\n%s" % (
+            p.returncode, p.stdout[-2000:], tail(os.path.join(case, "cfd", "log.xdemSolidFoam")),
+            tail(os.path.join(case, "dem", "log.liggghts"))))
+    return p
+
+
+def tail(path, n=3000):
+    try:
+        with open(path, errors="replace") as f:
+            return f.read()[-n:]
+    except OSError:
+        return "(no %s)" % path
+
+
+def read_loads(case):
+    """postProcessing/xdemStructure/loads.dat: step, time, F (3), Q, faces per coupling step."""
+    return np.loadtxt(os.path.join(case, "cfd", "postProcessing", "xdemStructure", "loads.dat"), ndmin=2)
+
+
+def read_momentum(case):
+    """dem/momentum.dat: step, pz, ke every coupling step."""
+    return np.loadtxt(os.path.join(case, "dem", "momentum.dat"), ndmin=2)
