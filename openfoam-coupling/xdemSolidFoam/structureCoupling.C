@@ -48,57 +48,6 @@ Foam::XDEM::structureCoupling::structureCoupling
     heatTotal_(0)
 {
     forceTotal_[0] = forceTotal_[1] = forceTotal_[2] = 0;
-    if (Pstream::parRun())
-    {
-        FatalErrorInFunction
-            << "xdemSolidFoam couples on one rank (the DEM side may use several):"
-            << " run it without -parallel" << exit(FatalError);
-    }
-    const word patchName = dict_.get<word>("patch");
-    patchi_ = mesh.boundaryMesh().findPatchID(patchName);
-    if (patchi_ < 0)
-    {
-        FatalIOErrorInFunction(dict_)
-            << "patch " << patchName << " is not a patch of the mesh; its patches: "
-            << mesh.boundaryMesh().names() << exit(FatalIOError);
-    }
-    if (!isA<xdemTractionFvPatchVectorField>(D.boundaryField()[patchi_]))
-    {
-        FatalErrorInFunction
-            << "the coupled patch " << patchName << " has the displacement boundary condition "
-            << D.boundaryField()[patchi_].type() << "; the coupling sets the traction of type "
-            << xdemTractionFvPatchVectorField::typeName << " (0/D, boundaryField " << patchName << ")"
-            << exit(FatalError);
-    }
-    if (T && !isA<xdemHeatFluxFvPatchScalarField>(T->boundaryField()[patchi_]))
-    {
-        FatalErrorInFunction
-            << "the coupled patch " << patchName << " has the temperature boundary condition "
-            << T->boundaryField()[patchi_].type() << "; with the solid energy equation the coupling"
-            << " sets the heat flux of type " << xdemHeatFluxFvPatchScalarField::typeName
-            << " (0/T, boundaryField " << patchName << ")" << exit(FatalError);
-    }
-    if (mesh.time().controlDict().lookupOrDefault<Switch>("adjustTimeStep", false))
-    {
-        FatalErrorInFunction
-            << "adjustTimeStep must be off: the solid step is tied to the DEM step"
-            << " (deltaT = every x DEM timestep)" << exit(FatalError);
-    }
-
-    // Default tolerance: the size of the largest patch face.
-    const fvPatch& patch = mesh.boundary()[patchi_];
-    scalar largest = 0;
-    forAll(patch, f)
-    {
-        largest = max(largest, Foam::sqrt(patch.magSf()[f]));
-    }
-    tolerance_ = dict_.lookupOrDefault<scalar>("distanceTolerance", largest);
-    if (!(tolerance_ > 0))
-    {
-        FatalIOErrorInFunction(dict_)
-            << "distanceTolerance " << tolerance_ << " must be > 0 (m)" << exit(FatalIOError);
-    }
-
     cfg_.bind_host = dict_.lookupOrDefault<string>("bindAddress", "127.0.0.1");
     cfg_.advertise_host = dict_.lookupOrDefault<string>("advertiseHost", "");
     cfg_.port = dict_.lookupOrDefault<label>("port", 0);
@@ -118,6 +67,71 @@ Foam::XDEM::structureCoupling::structureCoupling
     cfg_.coupling = cpl::kStructureCoupling;
     cfg_.dt = mesh.time().deltaTValue();
     cfg_.time = 0;
+
+    // A case that cannot couple still answers the DEM side with the reason, so it stops
+    // at once instead of waiting for its timeout.
+    auto refuse = [this](const std::string& why)
+    {
+        Info<< "xdemSolidFoam: telling the DEM side why this run stops" << endl;
+        cpl::refuse_dem_side(cfg_, why, cfg_.timeout);
+        FatalErrorInFunction << why.c_str() << exit(FatalError);
+    };
+    if (Pstream::parRun())
+    {
+        FatalErrorInFunction
+            << "xdemSolidFoam couples on one rank (the DEM side may use several):"
+            << " run it without -parallel" << exit(FatalError);
+    }
+    const word patchName = dict_.get<word>("patch");
+    patchi_ = mesh.boundaryMesh().findPatchID(patchName);
+    if (patchi_ < 0)
+    {
+        OStringStream os;
+        os  << "patch " << patchName << " (constant/couplingProperties) is not a patch of the mesh; its patches: "
+            << mesh.boundaryMesh().names();
+        refuse(os.str());
+    }
+    if (!isA<xdemTractionFvPatchVectorField>(D.boundaryField()[patchi_]))
+    {
+        refuse
+        (
+            "the coupled patch " + patchName + " has the displacement boundary condition "
+          + D.boundaryField()[patchi_].type() + "; the coupling sets the traction of type "
+          + xdemTractionFvPatchVectorField::typeName + " (0/D, boundaryField " + patchName + ")"
+        );
+    }
+    if (T && !isA<xdemHeatFluxFvPatchScalarField>(T->boundaryField()[patchi_]))
+    {
+        refuse
+        (
+            "the coupled patch " + patchName + " has the temperature boundary condition "
+          + T->boundaryField()[patchi_].type() + "; with the solid energy equation the coupling sets"
+            " the heat flux of type " + xdemHeatFluxFvPatchScalarField::typeName + " (0/T, boundaryField "
+          + patchName + ")"
+        );
+    }
+    if (mesh.time().controlDict().lookupOrDefault<Switch>("adjustTimeStep", false))
+    {
+        refuse
+        (
+            "adjustTimeStep must be off: the solid step is tied to the DEM step"
+            " (deltaT = every x DEM timestep)"
+        );
+    }
+
+    // Default tolerance: the size of the largest patch face.
+    const fvPatch& patch = mesh.boundary()[patchi_];
+    scalar largest = 0;
+    forAll(patch, f)
+    {
+        largest = max(largest, Foam::sqrt(patch.magSf()[f]));
+    }
+    tolerance_ = dict_.lookupOrDefault<scalar>("distanceTolerance", largest);
+    if (!(tolerance_ > 0))
+    {
+        FatalIOErrorInFunction(dict_)
+            << "distanceTolerance " << tolerance_ << " must be > 0 (m)" << exit(FatalIOError);
+    }
     const boundBox bb(patch.patch().localPoints(), false);
     for (int i = 0; i < 3; ++i)
     {

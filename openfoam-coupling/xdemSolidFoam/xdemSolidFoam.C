@@ -153,6 +153,7 @@ int main(int argc, char *argv[])
     if (coupling)
     {
         coupling->finish();
+        runTime.writeNow();   // the state where the DEM run ended
     }
     Info<< "End\n" << endl;
     return 0;

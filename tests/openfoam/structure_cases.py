@@ -106,12 +106,13 @@ fix wall all wall/gran model hertz tangential history mesh n_meshes 1 meshes pla
 variable st equal step
 variable pz equal mass(all)*vcm(all,z)
 variable ke equal ke
-fix mom all print %(every)d "${st} ${pz} ${ke}" file momentum.dat screen no title "# step pz(kg m/s) ke(J)"
+%(dmax)sfix mom all print %(every)d "${st} ${pz} ${ke}%(dmaxp)s" file momentum.dat screen no title "# step pz(kg m/s) ke(J) max|D|(m)"
 thermo_style custom step atoms ke
 thermo 2000
 run %(steps)d
 """ % dict(px=px, skin=0.25 * d, dt=dt, g=g, walls=walls, structure=structure, extra=extra_dem, every=every,
-           steps=steps))
+           steps=steps, dmax="variable dmax equal f_struct[7]\n" if couple else "",
+           dmaxp=" ${dmax}" if couple else ""))
     return dict(mass=mass, g=g, n=len(atoms), L=L, W=W, h=h, E=E, nu=nu, solid_dt=solid_dt)
 
 
@@ -140,5 +141,5 @@ def read_loads(case):
 
 
 def read_momentum(case):
-    """dem/momentum.dat: step, pz, ke every coupling step."""
+    """dem/momentum.dat: step, pz, ke (and the largest node displacement) every coupling step."""
     return np.loadtxt(os.path.join(case, "dem", "momentum.dat"), ndmin=2)
