@@ -36,11 +36,12 @@ def write_stl(path, L, W, nx, ny, z=0.0):
 def write_plate_case(case, L=0.2, W=0.02, h=0.01, cells=(40, 4), E=5e6, nu=0.3, rho=1000.0, damping=100.0,
                      dt=1e-5, every=50, steps=20000, d=0.004, rho_p=2500.0, lattice=0.0048, layers=4,
                      drop=0.002, dem_faces=(20, 2), timeout=60, n_correctors=3, extra_dem="", px=1,
-                     couple=True):
+                     couple=True, positions=None, write_every=10 ** 9, dump_every=0, box_top=0.3):
     """Write CASE/cfd (xdemSolidFoam: the plate x in [0, L], z in [-h, 0], 2-D in y of
-    width W, clamped ends, coupled top patch) and CASE/dem (spheres of diameter d on a
-    simple-cubic lattice of `layers` layers, `drop` above the plate, box walls
-    frictionless).  The DEM prints the particles' momentum every coupling step to
+    width W, clamped ends, coupled top patch, fields written every `write_every` solid
+    steps) and CASE/dem (spheres of diameter d on a simple-cubic lattice of `layers`
+    layers, `drop` above the plate, or at `positions`; box walls frictionless; particle
+    dumps every `dump_every` steps; extra_dem: more input lines, e.g. a hopper).  The DEM prints the particles' momentum every coupling step to
     momentum.dat and the structure writes postProcessing/xdemStructure/loads.dat."""
     cfd, dem = os.path.join(case, "cfd"), os.path.join(case, "dem")
     os.makedirs(dem, exist_ok=True)
@@ -55,7 +56,7 @@ def write_plate_case(case, L=0.2, W=0.02, h=0.01, cells=(40, 4), E=5e6, nu=0.3, 
     foamcase.write(cfd, "mechanicalProperties", solidcase.mechanical_properties(rho, E, nu, mass_damping=damping))
     foamcase.write(cfd, "thermalProperties", solidcase.thermal_properties(False, False))
     solid_dt = every * dt
-    foamcase.write(cfd, "controlDict", foamcase.control_dict(steps * dt * 1.5, solid_dt, 10 ** 9, write_precision=12,
+    foamcase.write(cfd, "controlDict", foamcase.control_dict(steps * dt * 1.5, solid_dt, write_every, write_precision=12,
                                                              application="xdemSolidFoam"))
     foamcase.write(cfd, "fvSchemes", solidcase.fv_schemes(False))
     foamcase.write(cfd, "fvSolution", solidcase.fv_solution(n_correctors, 1e-8, d_tolerance=1e-14, rel_tol=0))
@@ -65,14 +66,14 @@ def write_plate_case(case, L=0.2, W=0.02, h=0.01, cells=(40, 4), E=5e6, nu=0.3, 
     g = 9.81
     nxl, nyl = int((L - d) / lattice), int((W - d) / lattice)
     x0, y0 = (L - (nxl - 1) * lattice) / 2, (W - (nyl - 1) * lattice) / 2
-    atoms = []
-    for k in range(layers):
+    atoms = list(positions) if positions is not None else []
+    for k in range(layers if positions is None else 0):
         for j in range(nyl):
             for i in range(nxl):
                 atoms.append((x0 + i * lattice, y0 + j * lattice, d / 2 + drop + k * lattice))
     with open(os.path.join(dem, "particles.data"), "w") as f:
         f.write("particles\n\n%d atoms\n2 atom types\n\n0 %.17g xlo xhi\n0 %.17g ylo yhi\n%.17g %.17g zlo zhi\n\n"
-                "Atoms\n\n" % (len(atoms), L, W, -0.02, 0.3))
+                "Atoms\n\n" % (len(atoms), L, W, -0.02, box_top))
         for n, (x, y, z) in enumerate(atoms):
             f.write("%d 1 %.17g %.17g %.17g %.17g %.17g 0 0 0\n" % (n + 1, d, rho_p, x, y, z))
     mass = rho_p * np.pi / 6 * d ** 3 * len(atoms)
@@ -107,12 +108,14 @@ variable st equal step
 variable pz equal mass(all)*vcm(all,z)
 variable ke equal ke
 %(dmax)sfix mom all print %(every)d "${st} ${pz} ${ke}%(dmaxp)s" file momentum.dat screen no title "# step pz(kg m/s) ke(J) max|D|(m)"
-thermo_style custom step atoms ke
+%(dump)sthermo_style custom step atoms ke
 thermo 2000
 run %(steps)d
 """ % dict(px=px, skin=0.25 * d, dt=dt, g=g, walls=walls, structure=structure, extra=extra_dem, every=every,
            steps=steps, dmax="variable dmax equal f_struct[7]\n" if couple else "",
-           dmaxp=" ${dmax}" if couple else ""))
+           dmaxp=" ${dmax}" if couple else "",
+           dump="dump snap all custom %d dump.*.txt id x y z radius vx vy vz\ndump_modify snap sort id\n" % dump_every
+           if dump_every else ""))
     return dict(mass=mass, g=g, n=len(atoms), L=L, W=W, h=h, E=E, nu=nu, solid_dt=solid_dt)
 
 
