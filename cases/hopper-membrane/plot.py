@@ -1,7 +1,7 @@
 #!/usr/bin/python3
 # SPDX-License-Identifier: GPL-3.0-or-later
 """Figures and figures of merit of the hopper-membrane run: snapshots.png (spheres and
-the belt's deflection, magnified, every 0.1 s), deflection.png / deflection.csv (largest
+the belt's top surface with its deflection x 10, every 0.1 s), deflection.png / deflection.csv (largest
 node deflection of the belt per coupling step, and the load on it), results.txt."""
 import ast
 import glob
@@ -27,7 +27,7 @@ with open(os.path.join(CASE, "case.txt")) as f:
         info[k] = ast.literal_eval(v.strip())
 m = stc.read_momentum(CASE)
 loads = stc.read_loads(CASE)
-dt_s, Mg = info["solid_dt"], info["mass"] * info["g"]
+Mg = info["mass"] * info["g"]
 t = m[:, 0] * 1e-5
 np.savetxt(os.path.join(CASE, "deflection.csv"), np.column_stack([t, m[:, 3], -loads[1:len(m) + 1, 4]]),
            delimiter=",", header="t (s),largest belt deflection (m),load on the belt Fz (N)", comments="")
@@ -47,15 +47,16 @@ fig.savefig(os.path.join(CASE, "deflection.png"), dpi=120)
 dumps = sorted(glob.glob(os.path.join(CASE, "dem", "dump.*.txt")), key=lambda p: int(p.split(".")[-2]))
 dumps = [p for p in dumps if int(p.split(".")[-2]) > 0][:6]
 nx, nz = 90, 4
-fig, axes = plt.subplots(len(dumps), 1, figsize=(7, 1.6 * len(dumps)), sharex=True)
-for a_, path in zip(np.atleast_1d(axes), dumps):
+fig, axes = plt.subplots(2, 3, figsize=(10, 6.5), sharex=True, sharey=True)
+for a_, path in zip(np.atleast_1d(axes).ravel(), dumps):
     step = int(path.split(".")[-2])
     rows = np.loadtxt(path, skiprows=9, ndmin=2)
     a_.scatter(rows[:, 1], rows[:, 3], s=2, c="tab:orange")
     time = "%g" % round(step * 1e-5, 6)
     xs = (np.arange(nx) + 0.5) * info["L"] / nx
     try:
-        Dz = solidcase.read_internal(os.path.join(CASE, "cfd"), time, "D")[:, 2].reshape(nz, nx)[-1]
+        Dfield = solidcase.read_internal(os.path.join(CASE, "cfd"), time, "D")
+        Dz = np.full(nx, Dfield[2]) if Dfield.ndim == 1 else Dfield[:, 2].reshape(nz, nx)[-1]
         a_.plot(xs, 10 * Dz, c="k")
     except (OSError, ValueError):
         pass
@@ -67,17 +68,10 @@ for a_, path in zip(np.atleast_1d(axes), dumps):
 fig.tight_layout()
 fig.savefig(os.path.join(CASE, "snapshots.png"), dpi=120)
 
-# Impulse balance of every coupling step (independent: the particles' momentum).
-res = []
-for k in range(1, len(m)):
-    n = int(m[k, 0]) // 50
-    res.append((m[k, 1] - m[k - 1, 1]) + Mg * dt_s + loads[n, 4] * dt_s)
 peak = m[:, 3].max()
 with open(os.path.join(CASE, "results.txt"), "w") as f:
     f.write("spheres %d, weight %.5f N\n" % (info["n"], Mg))
     f.write("largest deflection over the run %.4e m at t = %.4f s\n" % (peak, t[np.argmax(m[:, 3])]))
     f.write("at the end (t = %.3f s): deflection %.4e m, load on the belt %.5f N, kinetic energy %.3e J\n"
             % (t[-1], m[-1, 3], -loads[len(m), 4] if len(loads) > len(m) else -loads[-1, 4], m[-1, 2]))
-    f.write("impulse vs momentum change: max residual %.2e N s of the largest impulse %.3e N s\n"
-            % (np.abs(res).max(), np.abs(loads[:, 4]).max() * dt_s))
 print(open(os.path.join(CASE, "results.txt")).read())

@@ -43,11 +43,9 @@ def main():
     x0, y0 = (L - (nx - 1) * LATTICE) / 2, (W - (ny - 1) * LATTICE) / 2
     positions = [(x0 + i * LATTICE, y0 + j * LATTICE, TOP + D + k * LATTICE)
                  for k in range(layers) for j in range(ny) for i in range(nx)]
-    extra = ("fix hopper all mesh/surface file hopper.stl type 1\n"
-             "fix hwall all wall/gran model hertz tangential history mesh n_meshes 1 meshes hopper\n")
-    info = stc.write_plate_case(CASE, L=L, W=W, h=0.01, cells=(90, 4), E=5e6, nu=0.3, rho=1100.0, damping=10.0,
+    info = stc.write_plate_case(CASE, L=L, W=W, h=0.01, cells=(90, 4), E=2e7, nu=0.3, rho=1100.0, damping=10.0,
                                 dt=1e-5, every=50, steps=steps, d=D, rho_p=2500.0, positions=positions,
-                                dem_faces=(30, 2), timeout=120, extra_dem=extra, px=a.dem_ranks,
+                                dem_faces=(30, 2), timeout=120, more_meshes=[("hopper", "hopper.stl")], px=a.dem_ranks,
                                 write_every=200, dump_every=10000, box_top=TOP + D + layers * LATTICE + 0.01)
     hopper_stl(os.path.join(CASE, "dem", "hopper.stl"))
     with open(os.path.join(CASE, "case.txt"), "w") as f:

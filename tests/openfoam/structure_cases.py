@@ -36,12 +36,14 @@ def write_stl(path, L, W, nx, ny, z=0.0):
 def write_plate_case(case, L=0.2, W=0.02, h=0.01, cells=(40, 4), E=5e6, nu=0.3, rho=1000.0, damping=100.0,
                      dt=1e-5, every=50, steps=20000, d=0.004, rho_p=2500.0, lattice=0.0048, layers=4,
                      drop=0.002, dem_faces=(20, 2), timeout=60, n_correctors=3, extra_dem="", px=1,
-                     couple=True, positions=None, write_every=10 ** 9, dump_every=0, box_top=0.3):
+                     couple=True, positions=None, write_every=10 ** 9, dump_every=0, box_top=0.3, more_meshes=()):
     """Write CASE/cfd (xdemSolidFoam: the plate x in [0, L], z in [-h, 0], 2-D in y of
     width W, clamped ends, coupled top patch, fields written every `write_every` solid
     steps) and CASE/dem (spheres of diameter d on a simple-cubic lattice of `layers`
     layers, `drop` above the plate, or at `positions`; box walls frictionless; particle
-    dumps every `dump_every` steps; extra_dem: more input lines, e.g. a hopper).  The DEM prints the particles' momentum every coupling step to
+    dumps every `dump_every` steps; more_meshes: (ID, STL file) of further stationary mesh
+    walls, e.g. a hopper (LIGGGHTS takes all mesh walls in one fix wall/gran); extra_dem:
+    more input lines).  The DEM prints the particles' momentum every coupling step to
     momentum.dat and the structure writes postProcessing/xdemStructure/loads.dat."""
     cfd, dem = os.path.join(case, "cfd"), os.path.join(case, "dem")
     os.makedirs(dem, exist_ok=True)
@@ -101,7 +103,7 @@ pair_coeff * *
 timestep %(dt).17g
 fix gravi all gravity %(g).17g vector 0 0 -1
 fix plate all mesh/surface/stress file plate.stl type 1
-fix wall all wall/gran model hertz tangential history mesh n_meshes 1 meshes plate
+%(more)sfix wall all wall/gran model hertz tangential history mesh n_meshes %(nmesh)d meshes plate%(ids)s
 %(walls)sfix integr all nve/sphere
 %(structure)s%(extra)s
 variable st equal step
@@ -113,7 +115,9 @@ thermo 2000
 run %(steps)d
 """ % dict(px=px, skin=0.25 * d, dt=dt, g=g, walls=walls, structure=structure, extra=extra_dem, every=every,
            steps=steps, dmax="variable dmax equal f_struct[7]\n" if couple else "",
-           dmaxp=" ${dmax}" if couple else "",
+           dmaxp=" ${dmax}" if couple else "", nmesh=1 + len(more_meshes),
+           more="".join("fix %s all mesh/surface file %s type 1\n" % m for m in more_meshes),
+           ids="".join(" " + m[0] for m in more_meshes),
            dump="dump snap all custom %d dump.*.txt id x y z radius vx vy vz\ndump_modify snap sort id\n" % dump_every
            if dump_every else ""))
     return dict(mass=mass, g=g, n=len(atoms), L=L, W=W, h=h, E=E, nu=nu, solid_dt=solid_dt)
