@@ -95,10 +95,10 @@ class TwoDemRanks(unittest.TestCase):
     """The impact (3000 steps) with the DEM split in two along x.  What holds: the loads
     equal the 1-rank loads to round-off up to the first coupling step with contact, and
     the structure's impulse equals the particles' momentum change in every coupling step
-    on 2 ranks too.  What does not (open): after the first contact the per-face loads
-    differ by about 4e-3 while the total is still equal, so the deflections and then the
-    particles diverge (LIGGGHTS assigns a contact on a triangle edge shared by an owned
-    and a ghost triangle differently in parallel, presumably)."""
+    on 2 ranks too.  What does not (open): already in the first contact step the per-face
+    loads differ while their total is equal, so the deflections and then the particles
+    diverge (loads 1e-2 apart later); without the coupling 1 and 2 ranks agree to
+    round-off.  Cause not found yet."""
 
     def test_two_ranks(self):
         with tempfile.TemporaryDirectory() as work:

@@ -220,8 +220,8 @@ void FixXdemStructure::setup(int) {
 }
 
 void FixXdemStructure::initial_integrate(int) {
-  const long long k = update->ntimestep + 1 - origin_step_;  // the step being taken
-  const long long since = (k - 1) % every_ + 1;               // 1 .. every after a coupling step
+  const long long k = update->ntimestep - origin_step_;  // the step being taken (already counted)
+  const long long since = (k - 1) % every_ + 1;           // 1 .. every after a coupling step
   move_nodes(double(since) / every_);
 }
 
