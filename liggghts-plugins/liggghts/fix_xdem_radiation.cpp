@@ -102,7 +102,9 @@ void FixXdemRadiation::read_block(const std::vector<std::string>& w, std::size_t
   std::vector<xdem::KeyEntry> e = {{"surface", {geom}, "surface"}, {"position", {word(2, "surface plane")}, ""}};
   pos += 3;
   while (pos < w.size()) {
-    const auto part = surface_keys_.split(w, pos, true, [](const std::string& s) { return s == "bounds"; });
+    // the next block ('surface' is also this table's own first key) ends this surface
+    const auto part = surface_keys_.split(w, pos, true,
+                                          [this](const std::string& s) { return s == "bounds" || is_block(s); });
     e.insert(e.end(), part.begin(), part.end());
     if (pos >= w.size() || w[pos] != "bounds") break;
     int k = 0;
