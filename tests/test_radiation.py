@@ -102,6 +102,29 @@ class RadiationAnalytic(unittest.TestCase):
         ratio, _ = self.sphere_under_plate("4 8")  # default cell (half the radius)
         self.assertLess(abs(ratio - 1), 0.03)
 
+    def test_two_surfaces_add(self):
+        # Several `surface` blocks in one fix (a furnace roof and a floor, as in the grate
+        # case): each plate's rays are independent, so the power received with both equals
+        # the sum of the two single-plate runs, and each stays within the documented 3 % of
+        # the analytic sphere-to-rectangle view factor (centred plates, as documented). (Before the fix a second `surface`
+        # after the first was refused as an unknown keyword.)
+        R, eps, Tw, Tp = 0.01, 0.7, 1400.0, 400.0
+        top = "surface zplane 0.03 temperature %g emissivity 1 bounds -0.04 0.04 -0.04 0.04 facing -" % Tw
+        bottom = "surface zplane -0.025 temperature %g emissivity 1 bounds -0.03 0.03 -0.03 0.03 facing +" % Tw
+        P = {}
+        for name, surfaces in (("top", top), ("bottom", bottom), ("both", top + " " + bottom)):
+            radfix = "fix rad all xdem/radiation emissivity %g significance 0 every 1 %s" % (eps, surfaces)
+            col, a, th = self.first_step(1, 0.03, R, R, Tp, Tp, radfix, "plates.dump")
+            P[name] = a[0, col["f_rad[2]"]]
+            area = 0.08 * 0.08 * (name != "bottom") + 0.06 * 0.06 * (name != "top")
+            emitted = ref.SIGMA * Tw ** 4 * area
+            self.assertLess(abs(th[-1]["rad[3]"] / eps + th[-1]["rad[5]"] - emitted) / emitted, 1e-12, name)
+        self.assertLess(abs(P["both"] - P["top"] - P["bottom"]) / P["both"], 1e-12)
+        for name, F in (("top", ref.sphere_to_rectangle(0.0, 0.0, 0.03, -0.04, 0.04, -0.04, 0.04)),
+                        ("bottom", ref.sphere_to_rectangle(0.0, 0.0, 0.025, -0.03, 0.03, -0.03, 0.03))):
+            P_ref = ref.SIGMA * eps * 4 * math.pi * R * R * F * (Tw ** 4 - Tp ** 4)
+            self.assertLess(abs(P[name] / P_ref - 1), 0.03, name)
+
 
 @tu.requires("liggghts-xdem")
 class RadiationBed(unittest.TestCase):
