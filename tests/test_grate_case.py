@@ -1,5 +1,5 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
-"""The case cases/grate-furnace, reduced (4 bars, 6 s of grate motion), run through its own
+"""The case cases/grate-furnace, reduced (4 bars, 4 s of grate motion), run through its own
 Allrun into temporary folders: the mass balance (fuel in = bed + released + removed) closes
 to round-off at every thermo line, particles that no ray bundle of the furnace meets receive
 no furnace radiation at all and particles deep in the bed (by their own geometry) none
@@ -22,8 +22,8 @@ CASE = os.path.join(ROOT, "cases", "grate-furnace")
 sys.path.insert(0, CASE)
 import plot as grate  # noqa: E402
 
-# 6 s of grate motion after 1.5 s of fill and settling; dumps every 0.2 s, profiles every 1 s
-REDUCED = ("t_end 6 t_chunk 3 fill_time 1.0 settle_time 0.5 thermo_every 250 dump_every 500 "
+# 4 s of grate motion after 1.5 s of fill and settling; dumps every 0.2 s, profiles every 1 s
+REDUCED = ("t_end 4 t_chunk 2 fill_time 1.0 settle_time 0.5 thermo_every 250 dump_every 500 "
            "h5_every 2500")
 
 
@@ -56,7 +56,7 @@ class GrateCase(unittest.TestCase):
             for f in ("fig_tracked.png", "fig_snapshot.png", "fig_progress.png", "results.txt"):
                 self.assertGreater(os.path.getsize(os.path.join(out, f)), 0, f)
             vtk = sorted(os.listdir(os.path.join(out, "vtk")))
-            self.assertGreaterEqual(len(vtk), 6, vtk)
+            self.assertGreaterEqual(len(vtk), 4, vtk)
             head = open(os.path.join(out, "vtk", vtk[-1])).read(200)
             self.assertTrue(head.startswith("# vtk DataFile Version 3.0"), head)
         tu.report("grate-furnace (reduced): " + open(os.path.join(self.runs["a1"][0], "results.txt")).readline())

@@ -105,22 +105,28 @@ def geometry(args):
     return values, fill, dict(bars_fixed=fixed, bars_moving=moving, walls=walls, outlet=outlet)
 
 
+OPTIONS = (  # name, default, meaning (SI units)
+    ("pitch", 0.10, "horizontal pitch of the bars, m"),
+    ("overlap", 0.04, "overlap of a bar's nose on the next bar, m"),
+    ("angle", 12.0, "inclination of the grate, degrees"),
+    ("width", 0.10, "width of the slice between the side walls, m"),
+    ("amplitude", 0.03, "stroke amplitude of the moving bars, m"),
+    ("period", 5.0, "period of the bar motion, s"),
+    ("gate-height", 0.15, "chute baffle bottom above bar 0, m"),
+    ("roof-gap", 0.03, "furnace roof above the gate height, m"),
+    ("chute-height", 0.30, "chute above the roof, m"),
+    ("chute-length", 0.12, "chute length along x (baffle position), m"),
+    ("fill-height", 0.17, "loose prefill above each bar, m"),
+    ("drop", 0.10, "outlet plane below the last bar's nose, m"),
+)
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--out", default=".", help="output directory (default .)")
     ap.add_argument("--bars", type=int, default=6, help="number of grate bars (>= 4; default 6)")
-    ap.add_argument("--pitch", type=float, default=0.10, help="horizontal pitch of the bars, m (0.10)")
-    ap.add_argument("--overlap", type=float, default=0.04, help="overlap of a bar's nose on the next bar, m (0.04)")
-    ap.add_argument("--angle", type=float, default=12.0, help="inclination of the grate, degrees (12)")
-    ap.add_argument("--width", type=float, default=0.10, help="width of the slice between the side walls, m (0.10)")
-    ap.add_argument("--amplitude", type=float, default=0.03, help="stroke amplitude of the moving bars, m (0.03)")
-    ap.add_argument("--period", type=float, default=5.0, help="period of the bar motion, s (5)")
-    ap.add_argument("--gate-height", type=float, default=0.15, help="chute baffle bottom above bar 0, m (0.15)")
-    ap.add_argument("--roof-gap", type=float, default=0.03, help="furnace roof above the gate height, m (0.03)")
-    ap.add_argument("--chute-height", type=float, default=0.30, help="chute above the roof, m (0.30)")
-    ap.add_argument("--chute-length", type=float, default=0.12, help="chute length along x (baffle position), m (0.12)")
-    ap.add_argument("--fill-height", type=float, default=0.17, help="loose prefill above each bar, m (0.17)")
-    ap.add_argument("--drop", type=float, default=0.10, help="outlet plane below the last bar's nose, m (0.10)")
+    for name, default, text in OPTIONS:
+        ap.add_argument("--" + name, type=float, default=default, help="%s (%g)" % (text, default))
     args = ap.parse_args()
     values, fill, meshes = geometry(args)
     os.makedirs(args.out, exist_ok=True)

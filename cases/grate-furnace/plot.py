@@ -326,7 +326,7 @@ def main():
     for i, t_out in removed.items():
         if i in first and i not in ids0:
             rt.append(t_out - t_lig_offset(th, P) - first[i])
-    fig, axs = plt.subplots(1, 3, figsize=(13, 3.8))
+    fig, axs = plt.subplots(1, 4, figsize=(16, 3.8))
     axs[0].plot(th["t"], th["xc[15]"] / water_in, label="vapour / water fed")
     axs[0].plot(th["t"], (th["xc[14]"] + th["xc[13]"]) / dry_in, label="tar + gas / dry wood fed")
     axs[0].set_xlabel("t (s)")
@@ -342,15 +342,29 @@ def main():
     axs[1].set_xlabel("x along the grate (m)")
     axs[1].set_title("t = %.0f s, means over the bed height" % S["time"], fontsize=9)
     axs[1].legend(fontsize=8)
+    # transport: when the particles of the prefill leave, against where they started
+    x0 = dict(zip(frames[0][1]["id"].astype(int), frames[0][1]["x"]))
+    pre = np.array([(x0[i], t_out - t_lig_offset(th, P)) for i, t_out in removed.items() if i in x0])
+    if len(pre):
+        axs[2].plot(pre[:, 0], pre[:, 1], ".", ms=4)
+        far = pre[:, 0] < G["x_end"] - G["pitch"]         # started at least one bar pitch upstream
+        if far.sum() >= 3:
+            v = np.median((G["x_end"] - pre[far, 0]) / pre[far, 1])
+            res.append("transport: %d prefill particles left; from %d that started > 1 pitch upstream, "
+                       "%.2f mm/s along the grate (median of distance / time), i.e. %.0f s over the %.2f m grate"
+                       % (len(pre), far.sum(), 1e3 * v, (G["x_end"] - G["chute_length"]) / v,
+                          G["x_end"] - G["chute_length"]))
+    axs[2].set_xlabel("x at t = 0 (m)")
+    axs[2].set_ylabel("time of leaving (s)")
+    axs[2].set_title("prefill particles at the outlet", fontsize=9)
     if rt:
-        axs[2].hist(rt, bins=15)
+        axs[3].hist(rt, bins=15)
         res.append("residence time of fed particles that left: %d particles, mean %.1f s, min %.1f, max %.1f" %
                    (len(rt), np.mean(rt), np.min(rt), np.max(rt)))
     else:
         res.append("residence time: no fed particle reached the outlet within the run")
-    t_out0 = [t_out - t_lig_offset(th, P) for i, t_out in removed.items() if i in ids0]
-    axs[2].set_xlabel("residence time of fed particles (s)")
-    axs[2].set_title("%d fed particles left; %d of the prefill" % (len(rt), len(t_out0)), fontsize=9)
+    axs[3].set_xlabel("residence time of fed particles (s)")
+    axs[3].set_title("%d fed particles left" % len(rt), fontsize=9)
     fig.tight_layout()
     fig.savefig(os.path.join(folder, "fig_progress.png"), dpi=110)
     plt.close(fig)
