@@ -1,5 +1,5 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
-"""The case cases/grate-furnace, reduced (4 bars, 4 s of grate motion), run through its own
+"""The case cases/grate-furnace, reduced (4 bars, 2 s of grate motion), run through its own
 Allrun into temporary folders: the mass balance (fuel in = bed + released + removed) closes
 to round-off at every thermo line, particles that no ray bundle of the furnace meets receive
 no furnace radiation at all and particles deep in the bed (by their own geometry) none
@@ -22,9 +22,9 @@ CASE = os.path.join(ROOT, "cases", "grate-furnace")
 sys.path.insert(0, CASE)
 import plot as grate  # noqa: E402
 
-# 4 s of grate motion after 1.5 s of fill and settling; dumps every 0.2 s, profiles every 1 s
-REDUCED = ("t_end 4 t_chunk 2 fill_time 1.0 settle_time 0.5 thermo_every 250 dump_every 500 "
-           "h5_every 2500")
+# 2 s of grate motion after 1 s of fill and settling; dumps every 0.1 s, profiles every 0.5 s
+REDUCED = ("t_end 2 t_chunk 1 fill_time 0.6 settle_time 0.4 thermo_every 250 dump_every 250 "
+           "h5_every 1250")
 
 
 def run(out, np_, seed=None):

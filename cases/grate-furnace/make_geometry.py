@@ -111,7 +111,7 @@ OPTIONS = (  # name, default, meaning (SI units)
     ("angle", 12.0, "inclination of the grate, degrees"),
     ("width", 0.10, "width of the slice between the side walls, m"),
     ("amplitude", 0.03, "stroke amplitude of the moving bars, m"),
-    ("period", 5.0, "period of the bar motion, s"),
+    ("period", 20.0, "period of the bar motion, s"),
     ("gate-height", 0.15, "chute baffle bottom above bar 0, m"),
     ("roof-gap", 0.03, "furnace roof above the gate height, m"),
     ("chute-height", 0.30, "chute above the roof, m"),

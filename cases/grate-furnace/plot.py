@@ -140,18 +140,26 @@ def removed_particles(folder):
     return out
 
 
-def choose_tracked(frames, t):
-    """The particle present over the longest span with the most exposure changes (fig. 10)."""
+def choose_tracked(frames):
+    """The particle of fig. 10: buried at first, then the most alternations between exposed and
+    buried spells of at least 3 s each (shorter flickers at the surface do not count), the
+    longest presence breaking ties."""
     seen = {}
-    for k, (_, d) in enumerate(frames):
+    for _, d in frames:
         for i, x in zip(d["id"].astype(int), d["f_rad[3]"] > EXPOSED):
-            seen.setdefault(i, []).append((k, x))
+            seen.setdefault(i, []).append(x)
     best, score = None, -1
-    for i, hist in seen.items():
-        ex = np.array([x for _, x in hist])
-        changes = int(np.count_nonzero(ex[1:] != ex[:-1]))
-        s = changes * 1000 + len(hist)
-        if ex.any() and not ex[0] and s > score:
+    for i, ex in seen.items():
+        runs = []
+        for x in ex:
+            if runs and runs[-1][0] == x:
+                runs[-1][1] += 1
+            else:
+                runs.append([x, 1])
+        long_runs = [x for x, n in runs if n >= 3]
+        alternations = sum(1 for a, b in zip(long_runs[:-1], long_runs[1:]) if a != b)
+        s = alternations * 100000 + len(ex)
+        if not ex[0] and any(ex) and s > score:
             best, score = i, s
     return best
 
@@ -234,7 +242,7 @@ def main():
     ok &= n_leak == 0 and n_hidden > 0 and len(q_by_depth["2d"]) > 0 and share["2d"] < 5e-2
 
     # --- fig. 10 analogue: a tracked particle's shells against time, exposure marked
-    tid = choose_tracked(frames, tf)
+    tid = choose_tracked(frames)
     ts, Ts, exps, zs = [], [], [], []
     for (s, d), t in zip(frames, tf):
         k = np.nonzero(d["id"].astype(int) == tid)[0]
