@@ -24,7 +24,8 @@ sys.path.insert(0, os.path.join(HERE, "..", "..", "scripts"))
 
 SNAPSHOT_TIME = 250.0      # s, the paper's snapshot (fig. 11-13)
 MASS_TOL = 1e-12           # mass balance, relative to the fuel fed (round-off of ~1e3 sums)
-EXPOSED = 1e-12            # m^2: exposure area above which a particle counts as exposed
+EXPOSED_SHARE = 0.05       # exposed: the ray bundles meeting it cover > 5 % of its projected disc
+# (a particle deep in the pores may be met by a single oblique bundle: that is not "on the surface")
 
 
 def read_lig(path):
@@ -140,13 +141,17 @@ def removed_particles(folder):
     return out
 
 
-def choose_tracked(frames):
+def exposed(d, R):
+    return d["f_rad[3]"] > EXPOSED_SHARE * math.pi * R * R
+
+
+def choose_tracked(frames, R):
     """The particle of fig. 10: buried at first, then the most alternations between exposed and
     buried spells of at least 3 s each (shorter flickers at the surface do not count), the
     longest presence breaking ties."""
     seen = {}
     for _, d in frames:
-        for i, x in zip(d["id"].astype(int), d["f_rad[3]"] > EXPOSED):
+        for i, x in zip(d["id"].astype(int), exposed(d, R)):
             seen.setdefault(i, []).append(x)
     best, score = None, -1
     for i, ex in seen.items():
@@ -242,7 +247,7 @@ def main():
     ok &= n_leak == 0 and n_hidden > 0 and len(q_by_depth["2d"]) > 0 and share["2d"] < 5e-2
 
     # --- fig. 10 analogue: a tracked particle's shells against time, exposure marked
-    tid = choose_tracked(frames)
+    tid = choose_tracked(frames, R)
     ts, Ts, exps, zs = [], [], [], []
     for (s, d), t in zip(frames, tf):
         k = np.nonzero(d["id"].astype(int) == tid)[0]
@@ -250,7 +255,7 @@ def main():
             k = k[0]
             ts.append(t)
             Ts.append([d["f_xc[%d]" % c][k] for c in range(9, 19)] + [d["f_xc[1]"][k], d["f_xc[2]"][k]])
-            exps.append(d["f_rad[3]"][k] > EXPOSED)
+            exps.append(exposed(d, R)[k])
             zs.append(d["z"][k])
     ts, Ts, exps = np.array(ts), np.array(Ts), np.array(exps)
     fig, ax = plt.subplots(figsize=(8, 4.5))
@@ -263,7 +268,8 @@ def main():
     ax.plot(ts, Ts[:, 11], "k--", lw=1, label="centre")
     ax.set_xlabel("t (s)")
     ax.set_ylabel("T (K)")
-    ax.set_title("particle %d: shell temperatures; shaded: exposed to the furnace (rays reach it)" % tid, fontsize=9)
+    ax.set_title("particle %d: shell temperatures; shaded: exposed to the furnace (rays cover > %g %% of its "
+                 "projected disc)" % (tid, 100 * EXPOSED_SHARE), fontsize=9)
     ax.legend(fontsize=7, loc="upper left")
     fig.tight_layout()
     fig.savefig(os.path.join(folder, "fig_tracked.png"), dpi=110)
