@@ -43,7 +43,7 @@ class GrateCase(unittest.TestCase):
     def setUpClass(cls):
         cls.tmp = tempfile.mkdtemp(prefix="xdem-grate-")
         cls.runs = {}
-        for name, np_, seed in (("a1", 1, None), ("a2", 2, None), ("b1", 1, 32452843)):
+        for name, np_, seed in (("a1", 1, None), ("a2", 2, None), ("b1", 1, 67867967)):
             out = os.path.join(cls.tmp, name)
             cls.runs[name] = (out, run(out, np_, seed))
 

@@ -146,15 +146,16 @@ def exposed(d, R):
 
 
 def choose_tracked(frames, R):
-    """The particle of fig. 10: buried at first, then the most alternations between exposed and
-    buried spells of at least 3 s each (shorter flickers at the surface do not count), the
-    longest presence breaking ties."""
+    """The particle of fig. 10: buried at first, then at least two exposed spells of >= 3 s
+    separated by a buried one (shorter flickers at the surface do not count), exposed 20-80 % of
+    its time; of those the one that got hottest at its surface (else the most alternations)."""
     seen = {}
     for _, d in frames:
-        for i, x in zip(d["id"].astype(int), exposed(d, R)):
-            seen.setdefault(i, []).append(x)
-    best, score = None, -1
-    for i, ex in seen.items():
+        for i, x, T in zip(d["id"].astype(int), exposed(d, R), d["f_xc[1]"]):
+            seen.setdefault(i, []).append((x, T))
+    best, score = None, (-1, -1.0)
+    for i, hist in seen.items():
+        ex = [x for x, _ in hist]
         runs = []
         for x in ex:
             if runs and runs[-1][0] == x:
@@ -163,7 +164,8 @@ def choose_tracked(frames, R):
                 runs.append([x, 1])
         long_runs = [x for x, n in runs if n >= 3]
         alternations = sum(1 for a, b in zip(long_runs[:-1], long_runs[1:]) if a != b)
-        s = alternations * 100000 + len(ex)
+        qualifies = sum(long_runs) >= 2 and alternations >= 2 and 0.2 <= np.mean(ex) <= 0.8
+        s = (1, max(T for _, T in hist)) if qualifies else (0, float(alternations))
         if not ex[0] and any(ex) and s > score:
             best, score = i, s
     return best
