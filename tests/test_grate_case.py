@@ -110,16 +110,23 @@ class GrateCase(unittest.TestCase):
         self.assertLess(ratio, 0.05)
 
     def test_one_and_two_ranks_statistically_equal(self):
-        # DEM trajectories on 1 and 2 ranks diverge (summation order, chaotic contacts); the bed's
-        # statistics must not: each differs between the rank counts by no more than the spread
-        # between two insertion seeds (x 3, two samples) plus 1 % of its value.
-        keys = ("xc[7]", "rad[7]", "m_out", "m_rel")
+        # DEM trajectories on 1 and 2 ranks diverge (summation order, chaotic contacts), and
+        # insert/pack fills each subdomain on its own: 2 ranks put ~3 % fewer particles into
+        # the same prefill (measured: 365 against 375 and 372 for the two seeds on 1 rank). The
+        # bed's statistics, per kg of fuel (extensive ones) or as the rise above the feed
+        # temperature, must agree between the rank counts within 3 x the spread of two seeds
+        # plus 3 % (the prefill's difference); a rank-dependent error of the exchange (e.g. a
+        # particle shadowed on one rank only, or counted twice across ranks) moves them far more.
         a1, a2, b1 = (self.thermo(n) for n in ("a1", "a2", "b1"))
-        for key in keys:
-            v1, v2, w1 = a1[key][-1], a2[key][-1], b1[key][-1]
-            spread = abs(v1 - w1)
+        T0 = grate.read_lig(os.path.join(CASE, "params.lig"))["T0"]
+        stats = {"mean temperature rise (K)": lambda th: th["xc[7]"][-1] - T0,
+                 "furnace energy per kg (J/kg)": lambda th: th["rad[7]"][-1] / th["m_in"][-1],
+                 "mass out per kg": lambda th: th["m_out"][-1] / th["m_in"][-1],
+                 "released per kg": lambda th: th["m_rel"][-1] / th["m_in"][-1]}
+        for key, f in stats.items():
+            v1, v2, w1 = f(a1), f(a2), f(b1)
             tu.report("grate-furnace (reduced) %s: 1 rank %.6g, 2 ranks %.6g, other seed %.6g" % (key, v1, v2, w1))
-            self.assertLessEqual(abs(v1 - v2), 3 * spread + 0.01 * abs(v1), key)
+            self.assertLessEqual(abs(v1 - v2), 3 * abs(v1 - w1) + 0.03 * abs(v1), key)
 
 
 if __name__ == "__main__":
