@@ -298,7 +298,8 @@ def main():
     from matplotlib.collections import PatchCollection
     from matplotlib.patches import Circle
     panels = ((Ds["x"], Ds["z"], Ds["f_xc[1]"], "surface temperature (K)", "inferno", None),
-              (S["pos"][:, 0], S["pos"][:, 2], S["frac"]["water"], "moisture (wet basis, -)", "Blues", (0, P["moisture"])),
+              (S["pos"][:, 0], S["pos"][:, 2], S["frac"]["water"], "moisture (wet basis, -)", "Blues",
+               (min(S["frac"]["water"].min(), P["moisture"] - 1e-3), P["moisture"])),
               (S["pos"][:, 0], S["pos"][:, 2], S["frac"]["char"], "char mass fraction (-)", "Greys", (0, None)))
     for ax, (x, z, val, label, cmap, lim) in zip(axs, panels):
         order = np.argsort(np.asarray(Ds["y"] if val is Ds["f_xc[1]"] else S["pos"][:, 1]))  # far side first
