@@ -6,6 +6,7 @@ no furnace radiation at all and particles deep in the bed (by their own geometry
 worth counting, the figures, VTK files and results are written, and 1 and 2 MPI ranks give
 the same bed statistics within the spread of two insertion seeds."""
 import os
+import shutil
 import subprocess
 import sys
 import tempfile
@@ -46,6 +47,11 @@ class GrateCase(unittest.TestCase):
         for name, np_, seed in (("a1", 1, None), ("a2", 2, None), ("b1", 1, 67867967)):
             out = os.path.join(cls.tmp, name)
             cls.runs[name] = (out, run(out, np_, seed))
+
+    @classmethod
+    def tearDownClass(cls):
+        if not os.environ.get("XDEM_KEEP_TMP"):
+            shutil.rmtree(cls.tmp, ignore_errors=True)
 
     def thermo(self, name):
         return grate.read_thermo(os.path.join(self.runs[name][0], "log.grate"))
