@@ -3,6 +3,7 @@
 // adapter like the fix: keywords go through the core's key table (its messages become
 // ValueError), the case through ParticleCase, the physics through ThermalSolver; nothing
 // is computed here.  See liggghts-plugins/doc/python-module.md.
+#include "xdem/contact_conduction.h"
 #include "xdem/drag_laws.h"
 #include "xdem/keywords.h"
 #include "xdem/particle_case.h"
@@ -557,6 +558,26 @@ PYBIND11_MODULE(xdem, m) {
         py::arg("law"), py::arg("diameter"), py::arg("voidage"), py::arg("slip"), py::arg("conductivity"),
         py::arg("viscosity"), py::arg("density"), py::arg("prandtl"));
   m.def("stefan_correction", py::vectorize(xdem::stefan_correction), py::arg("coefficient0"), py::arg("blowing"));
+
+  // Contact conduction (contact_conduction.h): conductance G (W/K) of sphere pairs at
+  // centre distance d, P_1 = G (T_2 - T_1); the model of fix xdem/conduction's keywords
+  // contact_area / distance / area_scale ('grid' needs the fix's profiles: refused here).
+  m.def("contact_conductance",
+        [](py::object R1, py::object R2, py::object d, py::object lambda1, py::object lambda2,
+           const std::string& contact_area, const std::string& distance, double area_scale) {
+          xdem::ContactConductionModel c;
+          c.area = xdem::parse_contact_area(contact_area);
+          c.distance = xdem::parse_contact_distance(distance);
+          if (c.distance == xdem::ContactDistance::grid)
+            throw xdem::KeyError("distance 'grid' needs the particles' profiles; allowed here: center, constriction");
+          c.area_scale = area_scale;
+          c.validate();
+          return py::vectorize([c](double r1, double r2, double d_, double l1, double l2) {
+            return c.pair(r1, r2, d_, l1, l2, 0.0, 0.0);
+          })(R1, R2, d, lambda1, lambda2);
+        },
+        py::arg("R1"), py::arg("R2"), py::arg("d"), py::arg("lambda1"), py::arg("lambda2"),
+        py::arg("contact_area") = "hertz", py::arg("distance") = "constriction", py::arg("area_scale") = 1.0);
 
   // Drag laws: K (kg/s) with F = K (u - v) (drag_laws.h).
   m.def("drag_laws", []() { return xdem::drag_law_names(); });
