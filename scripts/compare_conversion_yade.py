@@ -145,7 +145,7 @@ def heating(out, np_, quick):
                "conductivity": p["k_s"], "overlap_ratio": (p["E_dem"] / p["E_wood"]) ** (2.0 / 3.0)}
     scene = (work, os.path.join(work, "in.gas-prescribed"), variables, "front", gas)
     h, parts, line, tw["yade_run"] = yade_scene(*scene, contact, p["dt_heat"], every, steps, 0.0)
-    r, series = compare("heating", th["v_t"], th["v_Tmean"], np.full(len(th["v_t"]), 1.0), h, p["T0"])
+    r, series = compare("heating", th["t"], th["Tmean"], np.full(len(th["t"]), 1.0), h, p["T0"])
     for k in [k for k in r if "mass" in k or "loss" in k]:
         del r[k]
     cols = {"max_particle_dT_mean": ("f_xc[3]", "mean_temperature"),
@@ -204,29 +204,21 @@ def plot(series, path):
     fig.savefig(path, dpi=110)
 
 
-def main():
-    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--quick", action="store_true", help="250-sphere heating bed over 150 s, pyrolysis over 500 s")
-    ap.add_argument("--out", default=os.path.join(os.environ.get("XDEM_BUILD", os.path.join(ROOT, "build")),
-                                                  "compare_conversion_yade"))
-    ap.add_argument("--np", type=int, default=2, help="LIGGGHTS MPI ranks")
-    ap.add_argument("--no-plot", action="store_true")
-    args = ap.parse_args()
-    if not os.access(LAUNCHER, os.X_OK):
-        sys.exit("%s not found: build first (scripts/bootstrap)" % LAUNCHER)
-    os.makedirs(args.out, exist_ok=True)
+def run_all(out, nranks, quick, with_plot):
+    """Both beds in both engines; prints the table and the RESULT line, returns the summary."""
+    os.makedirs(out, exist_ok=True)
     t0 = time.time()
-    summary, series = {"quick": args.quick, "np": args.np}, {}
+    summary, series = {"quick": quick, "np": nranks}, {}
     for name, fn in (("heating", heating), ("pyrolysis", pyrolysis)):
-        summary[name], series[name] = fn(args.out, args.np, args.quick)
+        summary[name], series[name] = fn(out, nranks, quick)
         tl, Tl, Ty, ll, ly = series[name]
-        np.savetxt(os.path.join(args.out, "histories_%s.csv" % name), np.column_stack([tl, Tl, Ty, ll, ly]),
+        np.savetxt(os.path.join(out, "histories_%s.csv" % name), np.column_stack([tl, Tl, Ty, ll, ly]),
                    delimiter=",", header="time,T_mean_liggghts,T_mean_yade,mass_loss_liggghts,mass_loss_yade",
                    comments="")
     summary["wall_s"] = time.time() - t0
-    json.dump(summary, open(os.path.join(args.out, "summary.json"), "w"), indent=1)
-    if not args.no_plot:
-        plot(series, os.path.join(args.out, "compare_conversion_yade.png"))
+    json.dump(summary, open(os.path.join(out, "summary.json"), "w"), indent=1)
+    if with_plot:
+        plot(series, os.path.join(out, "compare_conversion_yade.png"))
     h, p = summary["heating"], summary["pyrolysis"]
     print("%-44s %14s %14s" % ("", "LIGGGHTS", "YADE + xdem"))
     print("%-44s %14.6f %14.6f" % ("heating: bed-mean T at %g s (K)" % h["t_end"], h["T_mean_end_liggghts"],
@@ -242,6 +234,21 @@ def main():
     print("RESULT compare-conversion-yade heating_dT_over_rise=%.3g pyrolysis_dT_over_rise=%.3g "
           "pyrolysis_dloss_over_loss=%.3g wall=%.0fs" % (h["max_dT_over_rise"], p["max_dT_over_rise"],
                                                         p["max_dloss_over_loss_end"], summary["wall_s"]))
+
+    return summary
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--quick", action="store_true", help="250-sphere heating bed over 150 s, pyrolysis over 500 s")
+    ap.add_argument("--out", default=os.path.join(os.environ.get("XDEM_BUILD", os.path.join(ROOT, "build")),
+                                                  "compare_conversion_yade"))
+    ap.add_argument("--np", type=int, default=2, help="LIGGGHTS MPI ranks")
+    ap.add_argument("--no-plot", action="store_true")
+    args = ap.parse_args()
+    if not os.access(LAUNCHER, os.X_OK):
+        sys.exit("%s not found: build first (scripts/bootstrap)" % LAUNCHER)
+    run_all(args.out, args.np, args.quick, not args.no_plot)
 
 
 if __name__ == "__main__":
