@@ -89,9 +89,13 @@ def yade_scene(work, inp, variables, gas, gas_params, contact, dt, every, steps,
     return h, parts, out.strip().splitlines()[-1], wall
 
 
-def particle_differences(dump, parts, columns):
+def particle_differences(dump, step, parts, columns):
     """Max |YADE - LIGGGHTS| per particle at the end, {label: value}; columns maps a label to
-    (dump column, YADE column).  The dump is LIGGGHTS' default %g output (6 digits)."""
+    (dump column, YADE column).  The dump is LIGGGHTS' default %g output (6 digits); its last
+    snapshot must be the last step."""
+    last = int(open(dump).read().split("ITEM: TIMESTEP")[-1].split()[0])
+    if last != step:
+        sys.exit("%s: the last snapshot is step %d, not the last step %d" % (dump, last, step))
     d = read_export(dump)
     if not np.array_equal(d["id"], parts["id"]):
         sys.exit("%s: the particles of YADE and LIGGGHTS differ" % dump)
@@ -128,7 +132,7 @@ def heating(out, np_, quick):
         shutil.copy(os.path.join(HEATING, f), work)
     p = read_params(os.path.join(HEATING, "params.lig"))
     n = 250 if quick else int(p["nparticles"])
-    t_heat = 150.0 if quick else p["t_heat"]
+    t_heat = 160.0 if quick else p["t_heat"]  # a multiple of the dumps' 20 s
     steps = int(round(t_heat / p["dt_heat"]))
     every = int(p["every"])
     tw = {}
@@ -150,10 +154,11 @@ def heating(out, np_, quick):
         del r[k]
     cols = {"max_particle_dT_mean": ("f_xc[3]", "mean_temperature"),
             "max_particle_dT_surface": ("f_xc[1]", "surface_temperature")}
-    r.update(particle_differences(os.path.join(work, "dump.bed"), parts, cols))
+    last = int(th["Step"][-1])
+    r.update(particle_differences(os.path.join(work, "dump.bed"), last, parts, cols))
     # The same YADE scene without contact conduction: how much the contacts matter per particle.
     _, parts0, _, _ = yade_scene(*scene, None, p["dt_heat"], every, steps, 0.0, tag="yade_no_contacts")
-    r["no_contacts"] = particle_differences(os.path.join(work, "dump.bed"), parts0, cols)
+    r["no_contacts"] = particle_differences(os.path.join(work, "dump.bed"), last, parts0, cols)
     r.update(particles=n, yade=line, wall_s=tw)
     return r, series
 
@@ -172,7 +177,7 @@ def pyrolysis(out, np_, quick):
     h, parts, line, tw["yade_run"] = yade_scene(work, os.path.join(work, "in.pyrolysis"), {"px": np_}, "ramp", {},
                                                 None, 0.1, 10, steps, float(th["Time"][0]))
     r, series = compare("pyrolysis", th["Time"], th["f_xc[7]"], th["c_msum"], h, 300.0)
-    r.update(particle_differences(os.path.join(work, "dump.pyrolysis"), parts,
+    r.update(particle_differences(os.path.join(work, "dump.pyrolysis"), int(th["Step"][-1]), parts,
                                   {"max_particle_dT_surface": ("f_xc[1]", "surface_temperature"),
                                    "max_particle_dmass_rel": ("mass", "mass")}))
     r["max_particle_dmass_rel"] /= float(np.min(parts["mass"]))
@@ -206,6 +211,8 @@ def plot(series, path):
 
 def run_all(out, nranks, quick, with_plot):
     """Both beds in both engines; prints the table and the RESULT line, returns the summary."""
+    if nranks < 1:
+        sys.exit("--np = %d must be >= 1" % nranks)
     os.makedirs(out, exist_ok=True)
     t0 = time.time()
     summary, series = {"quick": quick, "np": nranks}, {}
@@ -240,7 +247,7 @@ def run_all(out, nranks, quick, with_plot):
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--quick", action="store_true", help="250-sphere heating bed over 150 s, pyrolysis over 500 s")
+    ap.add_argument("--quick", action="store_true", help="250-sphere heating bed over 160 s, pyrolysis over 500 s")
     ap.add_argument("--out", default=os.path.join(os.environ.get("XDEM_BUILD", os.path.join(ROOT, "build")),
                                                   "compare_conversion_yade"))
     ap.add_argument("--np", type=int, default=2, help="LIGGGHTS MPI ranks")

@@ -49,7 +49,7 @@ def gas_front(p):
         z = pos[:, 2]
         zf = p["u_front"] * t
         Tg = p["T0"] + (p["T_in"] - p["T0"]) * np.where(z <= zf, 1.0, np.exp(-np.abs(z - zf) / p["L_front"]))
-        return {"gas_temperature": Tg, "particle_velocity": vel}
+        return {"gas_temperature": Tg, "particle_velocity": np.zeros_like(vel)}  # in.heat zeroes them
     return loads
 
 
