@@ -116,7 +116,9 @@ class HopperDischarge(unittest.TestCase):
     def test_quick_slot_hopper(self):
         tmp = tempfile.mkdtemp(prefix="xdem-hopper-")
         try:
-            p = run_tool([ENGINES, "--quick", "--no-plot", "--out", tmp])
+            # one LIGGGHTS rank: a discharge is chaotic, ranks change the round-off and so the
+            # realisation (not the statistics); one rank is also the quicker on 2 cores
+            p = run_tool([ENGINES, "--quick", "--np", "1", "--no-plot", "--out", tmp])
             self.assertEqual(p.returncode, 0, p.stdout[-3000:])
             self.assertIn("RESULT compare-engines scene=slot-hopper", p.stdout)
             s = json.load(open(os.path.join(tmp, "summary.json")))

@@ -21,7 +21,7 @@ map, doc/compare-engines.md):
   * no numerical damping (NewtonIntegrator damping 0), the same time step.
 Front and back walls are frictionless, the side walls and the floor have the particles'
 friction.  Bodies 0.05 m below the floor are removed (LIGGGHTS: they leave the box).
-Output CSV: time (s from the opening), particles left in the box."""
+Output CSV: time (s from the opening), particles still above the floor."""
 import argparse
 import json
 import math
@@ -75,7 +75,7 @@ def main():
         for i in gone:
             O.bodies.erase(i)
             left.discard(i)
-        rows.append((O.iter * O.dt, len(left)))
+        rows.append((O.iter * O.dt, sum(1 for i in left if O.bodies[i].state.pos[2] > 0.0)))
 
     import builtins
     builtins.hopper_count = count  # PyRunner commands run in YADE's global namespace
@@ -95,7 +95,7 @@ def main():
         f.write("time,particles\n")
         for r in rows:
             f.write("%.10g,%d\n" % r)
-    print("yade hopper scene: %d spheres, %d left after %g s" % (len(spheres), len(left), rows[-1][0]))
+    print("yade hopper scene: %d spheres, %d above the floor after %g s" % (len(spheres), rows[-1][1], rows[-1][0]))
 
 
 if __name__ == "__main__":
