@@ -102,26 +102,27 @@ def particle_differences(dump, step, parts, columns):
     return {label: float(np.max(np.abs(parts[y] - d[c]))) for label, (c, y) in columns.items()}
 
 
-def compare(name, tl, Tl, ml, h, T0):
-    """Agreement at the LIGGGHTS thermo times (YADE updates fall on them)."""
+def compare(name, tl, Tl, loss_l, h, T0):
+    """Agreement at the LIGGGHTS thermo times (YADE updates fall on them).  loss_l: the
+    LIGGGHTS mass-loss history (the fix's cumulative released gas, f_xc[9]) or None; YADE's is
+    its initial bed mass minus its bed mass (rmass is set to the core's mass only at the first
+    update, so LIGGGHTS' own bed mass is compared from there on)."""
     ty = h["time"]
     k = np.array([int(np.argmin(np.abs(ty - t))) for t in tl])
     if np.max(np.abs(ty[k] - tl)) > 1e-6 * max(1.0, tl[-1]):
         sys.exit("%s: YADE update times do not fall on the LIGGGHTS thermo times" % name)
     Ty, my = h["mean_temperature"][k], h["mass"][k]
     rise = np.max(np.abs(Tl - T0))
-    loss_l, loss_y = ml[0] - ml, my[0] - my
     r = {"points": len(tl), "t_end": float(tl[-1]), "T_mean_end_liggghts": float(Tl[-1]),
          "T_mean_end_yade": float(Ty[-1]), "max_abs_dT": float(np.max(np.abs(Ty - Tl))),
          "max_dT_over_rise": float(np.max(np.abs(Ty - Tl)) / rise),
-         "max_rel_dT": float(np.max(np.abs(Ty - Tl) / Tl)),
-         "mass_initial_liggghts": float(ml[0]), "mass_initial_yade": float(my[0]),
-         "mass_end_liggghts": float(ml[-1]), "mass_end_yade": float(my[-1])}
-    if loss_l[-1] > 0:
-        r["mass_loss_end_liggghts"] = float(loss_l[-1])
-        r["mass_loss_end_yade"] = float(loss_y[-1])
-        r["max_dloss_over_loss_end"] = float(np.max(np.abs(loss_y - loss_l)) / loss_l[-1])
-        r["max_rel_dmass"] = float(np.max(np.abs(my - ml) / ml))
+         "max_rel_dT": float(np.max(np.abs(Ty - Tl) / Tl))}
+    loss_y = h["mass"][0] - my
+    if loss_l is None:
+        return r, (tl, Tl, Ty, np.zeros_like(tl), np.zeros_like(tl))
+    r.update(mass_initial=float(h["mass"][0]), mass_loss_end_liggghts=float(loss_l[-1]),
+             mass_loss_end_yade=float(loss_y[-1]),
+             max_dloss_over_loss_end=float(np.max(np.abs(loss_y - loss_l)) / loss_l[-1]))
     return r, (tl, Tl, Ty, loss_l, loss_y)
 
 
@@ -149,9 +150,7 @@ def heating(out, np_, quick):
                "conductivity": p["k_s"], "overlap_ratio": (p["E_dem"] / p["E_wood"]) ** (2.0 / 3.0)}
     scene = (work, os.path.join(work, "in.gas-prescribed"), variables, "front", gas)
     h, parts, line, tw["yade_run"] = yade_scene(*scene, contact, p["dt_heat"], every, steps, 0.0)
-    r, series = compare("heating", th["t"], th["Tmean"], np.full(len(th["t"]), 1.0), h, p["T0"])
-    for k in [k for k in r if "mass" in k or "loss" in k]:
-        del r[k]
+    r, series = compare("heating", th["t"], th["Tmean"], None, h, p["T0"])
     cols = {"max_particle_dT_mean": ("f_xc[3]", "mean_temperature"),
             "max_particle_dT_surface": ("f_xc[1]", "surface_temperature")}
     last = int(th["Step"][-1])
@@ -176,7 +175,12 @@ def pyrolysis(out, np_, quick):
     th = thermo_table(os.path.join(work, "log.pyrolysis"))
     h, parts, line, tw["yade_run"] = yade_scene(work, os.path.join(work, "in.pyrolysis"), {"px": np_}, "ramp", {},
                                                 None, 0.1, 10, steps, float(th["Time"][0]))
-    r, series = compare("pyrolysis", th["Time"], th["f_xc[7]"], th["c_msum"], h, 300.0)
+    # thermo columns: LIGGGHTS prints c_msum, f_xc[7], f_xc[9] as msum, xc[7], xc[9]
+    r, series = compare("pyrolysis", th["Time"], th["xc[7]"], th["xc[9]"], h, 300.0)
+    after = th["Time"] > th["Time"][0]
+    ty = h["time"]
+    k = np.array([int(np.argmin(np.abs(ty - t))) for t in th["Time"][after]])
+    r["max_rel_dmass_bed"] = float(np.max(np.abs(h["mass"][k] - th["msum"][after]) / th["msum"][after]))
     r.update(particle_differences(os.path.join(work, "dump.pyrolysis"), int(th["Step"][-1]), parts,
                                   {"max_particle_dT_surface": ("f_xc[1]", "surface_temperature"),
                                    "max_particle_dmass_rel": ("mass", "mass")}))

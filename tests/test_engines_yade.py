@@ -100,7 +100,8 @@ class ConversionInYade(unittest.TestCase):
         self.assertLess(h["max_dT_over_rise"], 0.01)
         self.assertLess(y["max_dT_over_rise"], 0.01)
         self.assertLess(y["max_dloss_over_loss_end"], 0.01)
-        self.assertGreater(y["mass_loss_end_liggghts"], 0.3 * y["mass_initial_liggghts"])  # the bed did pyrolyse
+        self.assertLess(y["max_rel_dmass_bed"], 0.01)
+        self.assertGreater(y["mass_loss_end_liggghts"], 0.3 * y["mass_initial"])  # the bed did pyrolyse
         # Per particle: same packing, contacts, conductance law and update semantics, so the
         # particles agree to the 6 digits of the LIGGGHTS dump (<= 1e-3 K at 300-800 K) ...
         self.assertLess(h["max_particle_dT_mean"], 2e-3)
