@@ -127,11 +127,13 @@ class HopperDischarge(unittest.TestCase):
             shutil.rmtree(tmp, ignore_errors=True)
         # Issue 16: LIGGGHTS vs YADE mass flow within 5 % (same packing, same Hertz-Mindlin).
         self.assertLess(abs(s["yade_over_liggghts"] - 1.0), 0.05)
-        # Beverloo's slot form with C = 1.03, k = 1.4 (Nedderman 1992): its constants are
-        # fitted to experiments with a scatter of about +-15 %; quasi-2-D beds and soft DEM
-        # spheres stay within +-25 %.
+        # Beverloo's slot form with C = 1.03, k = 1.4 (Nedderman 1992) is a band, not a
+        # reference value: its constants are fitted to experiments (scatter of order 15 %)
+        # in boxes far thicker than these 3 diameters, and this short bed falls to about 7 d
+        # over the window.  Measured here 0.77 (LIGGGHTS) and 0.79 (YADE); the band catches
+        # a wrong flow law or unit (a factor 2 or sqrt 2), not the constants.
         for key in ("liggghts_over_beverloo", "yade_over_beverloo"):
-            self.assertLess(abs(s[key] - 1.0), 0.25, key)
+            self.assertTrue(0.6 < s[key] < 1.2, "%s = %.3f" % (key, s[key]))
         # a random monodisperse packing: 0.55-0.64
         self.assertTrue(0.55 < s["packing_fraction"] < 0.64, s["packing_fraction"])
 
