@@ -103,13 +103,15 @@ class ConversionInYade(unittest.TestCase):
         self.assertLess(y["max_rel_dmass_bed"], 0.01)
         self.assertGreater(y["mass_loss_end_liggghts"], 0.3 * y["mass_initial"])  # the bed did pyrolyse
         # Per particle: same packing, contacts, conductance law and update semantics, so the
-        # particles agree to the 6 digits of the LIGGGHTS dump (<= 1e-3 K at 300-800 K) ...
-        self.assertLess(h["max_particle_dT_mean"], 2e-3)
-        self.assertLess(y["max_particle_dT_surface"], 2e-3)
-        self.assertLess(y["max_particle_dmass_rel"], 1e-4)
-        # ... while leaving the contacts out in YADE moves them by far more: the contact
-        # conduction is exercised and is the same in both engines.
-        self.assertGreater(h["no_contacts"]["max_particle_dT_mean"], 100 * max(h["max_particle_dT_mean"], 1e-3))
+        # particles agree to the 6 digits of the LIGGGHTS dump (rounding <= 5e-4 K at
+        # 300-800 K, 5e-6 relative in mass) ...
+        self.assertLess(h["max_particle_dT_mean"], 1e-3)
+        self.assertLess(y["max_particle_dT_surface"], 1e-3)
+        self.assertLess(y["max_particle_dmass_rel"], 1e-5)
+        # ... while the same YADE scene without contacts is off by far more (measured 0.12 K
+        # after 160 s: wood conducts little against the gas film, but clearly above the
+        # dump's rounding): the contact conduction is exercised and equal in both engines.
+        self.assertGreater(h["no_contacts"]["max_particle_dT_mean"], 0.05)
 
 
 @tu.requires("liggghts-xdem", "yade")

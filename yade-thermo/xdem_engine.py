@@ -197,7 +197,7 @@ class XdemConversion:
         self.batch.advance(dt, **loads)
         self.iter_last = O.iter
         self.time = t_end
-        if self.update_mass:
+        if self.update_mass and self.batch.converting:  # inert particles keep their mass
             for k, m in enumerate(self.batch.mass()):
                 self.bodies[self.ids[k]].state.mass = m
         self.record()
