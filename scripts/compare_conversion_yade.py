@@ -99,7 +99,9 @@ def particle_differences(dump, step, parts, columns):
     d = read_export(dump)
     if not np.array_equal(d["id"], parts["id"]):
         sys.exit("%s: the particles of YADE and LIGGGHTS differ" % dump)
-    return {label: float(np.max(np.abs(parts[y] - d[c]))) for label, (c, y) in columns.items()}
+    # labels ending in _rel: relative to the LIGGGHTS value of each particle
+    return {label: float(np.max(np.abs(parts[y] - d[c]) / (np.abs(d[c]) if label.endswith("_rel") else 1.0)))
+            for label, (c, y) in columns.items()}
 
 
 def compare(name, tl, Tl, loss_l, h, T0):
@@ -184,7 +186,6 @@ def pyrolysis(out, np_, quick):
     r.update(particle_differences(os.path.join(work, "dump.pyrolysis"), int(th["Step"][-1]), parts,
                                   {"max_particle_dT_surface": ("f_xc[1]", "surface_temperature"),
                                    "max_particle_dmass_rel": ("mass", "mass")}))
-    r["max_particle_dmass_rel"] /= float(np.min(parts["mass"]))
     r.update(particles=int(len(np.genfromtxt(os.path.join(work, "packing.dump"), skip_header=9))), yade=line,
              wall_s=tw)
     return r, series

@@ -126,8 +126,9 @@ def main():
         np.savetxt(args.particles_out, np.column_stack([pk["id"], b.surface_temperature, b.mean_temperature(),
                                                         b.mass()]),
                    delimiter=",", header="id,surface_temperature,mean_temperature,mass", comments="", fmt="%.17g")
-    print("yade conversion scene: %d spheres, %d sphere-sphere contacts, %d updates of %g s; keywords: %s" %
-          (len(ids), eng.contacts, len(eng.history) - 1, O.dt, keywords))
+    print("yade conversion scene: %d spheres, %s, %d updates of %g s; keywords: %s" %
+          (len(ids), "%d sphere-sphere contacts" % eng.contacts if contact else "no contact conduction",
+           len(eng.history) - 1, O.dt, keywords))
 
 
 if __name__ == "__main__":
