@@ -151,16 +151,45 @@ JANAF = {
 SUTHERLAND_AIR = (1.458e-06, 110.4)
 
 
-def janaf_specie(name, p_ref=101325.0, Tlow=200.0, Thigh=5000.0, Tcommon=1000.0):
-    """A species entry of thermophysicalProperties from JANAF above: janaf thermo,
-    Sutherland transport (air's coefficients), incompressiblePerfectGas at p_ref (Pa)."""
-    d = JANAF[name]
-    return (name, [("specie", [("molWeight", d["W"])]),
-                   ("equationOfState", [("pRef", p_ref)]),
-                   ("thermodynamics", [("Tlow", Tlow), ("Thigh", Thigh), ("Tcommon", Tcommon),
-                                       ("highCpCoeffs", "(%s)" % " ".join("%.10g" % c for c in d["high"])),
-                                       ("lowCpCoeffs", "(%s)" % " ".join("%.10g" % c for c in d["low"]))]),
-                   ("transport", [("As", SUTHERLAND_AIR[0]), ("Ts", SUTHERLAND_AIR[1])])])
+THERM_DAT = "/usr/share/openfoam/etc/thermoData/therm.dat"   # Burcat's database as OpenFOAM ships it
+ATOMIC_WEIGHTS = {"C": 12.011, "H": 1.008, "O": 15.999, "N": 14.007}   # g/mol, IUPAC standard atomic weights
+
+
+def therm_dat(formula, path=THERM_DAT):
+    """NASA 7-coefficient data of the species `formula` (the first word of its entry, e.g.
+    "CO") from a CHEMKIN-format database such as the Burcat/Goos/Ruscic therm.dat of the
+    OpenFOAM package: dict(W (g/mol), high, low, Tlow, Thigh, Tcommon, elements)."""
+    lines = open(path, errors="replace").read().splitlines()
+    for i, line in enumerate(lines):
+        if line.split()[:1] == [formula] and line[79:80] == "1" and i + 3 < len(lines):
+            elements = {}
+            for k in range(4):   # four (symbol, count) fields of 5 columns from column 25
+                sym, cnt = line[24 + 5 * k:26 + 5 * k].strip(), line[26 + 5 * k:29 + 5 * k].strip()
+                if sym and cnt and float(cnt) != 0:
+                    elements[sym.capitalize()] = int(round(float(cnt)))
+            c = [float(lines[i + j][15 * k:15 * (k + 1)]) for j in (1, 2, 3) for k in range(5)]
+            return dict(W=sum(ATOMIC_WEIGHTS[e] * n for e, n in elements.items()), high=tuple(c[0:7]),
+                        low=tuple(c[7:14]), Tlow=float(line[45:55]), Thigh=float(line[55:65]),
+                        Tcommon=float(line[65:73]), elements=elements)
+    raise KeyError("therm_dat: no species '%s' in %s" % (formula, path))
+
+
+def janaf_specie(name, p_ref=101325.0, Tlow=200.0, Thigh=5000.0, Tcommon=1000.0, data=None, elements=None):
+    """A species entry of thermophysicalProperties from JANAF above (or `data`, a dict
+    with W, high, low (and Tlow, Thigh, Tcommon) as therm_dat returns): janaf thermo, Sutherland transport (air's
+    coefficients), incompressiblePerfectGas at p_ref (Pa); elements {symbol: atoms}, the
+    `elements` entry of the chemistry reader (needed with a reactingMixture)."""
+    d = data or JANAF[name]
+    Tlow, Thigh, Tcommon = (d.get(k, v) for k, v in (("Tlow", Tlow), ("Thigh", Thigh), ("Tcommon", Tcommon)))
+    blocks = [("specie", [("molWeight", d["W"])]),
+              ("equationOfState", [("pRef", p_ref)]),
+              ("thermodynamics", [("Tlow", Tlow), ("Thigh", Thigh), ("Tcommon", Tcommon),
+                                  ("highCpCoeffs", "(%s)" % " ".join("%.10g" % c for c in d["high"])),
+                                  ("lowCpCoeffs", "(%s)" % " ".join("%.10g" % c for c in d["low"]))]),
+              ("transport", [("As", SUTHERLAND_AIR[0]), ("Ts", SUTHERLAND_AIR[1])])]
+    if elements:
+        blocks.append(("elements", sorted(elements.items())))
+    return (name, blocks)
 
 
 def constant_specie(name, molar_mass, cp, mu, kappa, rho=None, p_ref=None, hf=0.0):
@@ -185,10 +214,12 @@ def species_blocks(species):
     return text
 
 
-def reactions(species, reactions):
+def reactions(species, reactions, elements=None):
     """constant/reactions of the chemistry reader: the species list and irreversible
-    Arrhenius reactions [(name, "tar = 3.67gas", A (SI, kmol units), Ta (K))]."""
-    text = "species (%s);\nreactions\n{\n" % " ".join(species)
+    Arrhenius reactions [(name, "tar = 3.67gas", A (SI, kmol units), Ta (K))]; elements:
+    the element names, after which the reader requires every species' `elements` entry."""
+    text = "elements (%s);\n" % " ".join(elements) if elements else ""
+    text += "species (%s);\nreactions\n{\n" % " ".join(species)
     for name, eq, A, Ta in reactions:
         text += ("    %s { type irreversibleArrheniusReaction; reaction \"%s\"; A %s; beta 0; Ta %s; }\n"
                  % (name, eq, value(A), value(Ta)))

@@ -10,6 +10,7 @@ import os
 
 import numpy as np
 
+import element_balance
 import foamcase
 import xdem_cases as xc
 
@@ -80,21 +81,13 @@ def write_case(case, p, edit_thermo=None, couple_extra=""):
     return dict(spacing=s, W=W, L=L, n_steps=n_steps, particles=len(rows))
 
 
-def species_table(cfd):
-    """species.dat as an array and the species names of its columns."""
-    path = os.path.join(cfd, "postProcessing", "xdemCoupling", "0", "species.dat")
-    head = open(path).readline()
-    names = head.split("then per species")[1].split("the same six")[0].split()
-    return np.loadtxt(path, ndmin=2), names
-
-
 def run(work, overrides=None, name="drying"):
     p = dict(DEFAULTS, **(overrides or {}))
     case = os.path.join(work, name)
     geo = write_case(case, p)
     xc.run_case(case, cfd_ranks=p["cfd_ranks"], dem_ranks=p["dem_ranks"], timeout=60, wall_timeout=600)
     cfd, dem = os.path.join(case, "cfd"), os.path.join(case, "dem")
-    S, names = species_table(cfd)
+    S, names = element_balance.read_species(cfd)
     M = xc.read_momentum_dem(dem)
     released = np.loadtxt(os.path.join(dem, "released.txt"), ndmin=1)
     return dict(params=p, geometry=geo, species=S, names=names, dem=M, released=released, case=case)

@@ -1,0 +1,170 @@
+#!/usr/bin/python3
+# SPDX-License-Identifier: GPL-3.0-or-later
+"""Balances and plots of packed-bed-pyrolysis runs (run-<mech>/ of Allrun).
+
+    ./plot.py [MECH ...]        (default: every run-<mech>/ present)
+
+Writes results.txt (per model: mass, species and element balances, energy residual,
+times of the bed's mass loss) and figures/fig_mass_loss.png (the fig. 9 analogue),
+figures/fig_outlet.png (outlet composition and temperature).  The balances are those of
+balances() (also used by tests/test_pyrolysis_case.py)."""
+import os
+import re
+import sys
+
+import numpy as np
+
+CASE = os.path.dirname(os.path.abspath(__file__))
+ROOT = os.environ.get("XDEM_ROOT") or os.path.dirname(os.path.dirname(CASE))
+sys.path.insert(0, os.path.join(ROOT, "openfoam-coupling"))
+sys.path.insert(0, CASE)
+import element_balance as eb  # noqa: E402
+import setup_cfd  # noqa: E402
+
+MECH_GASES = ("gas", "tar", "vapour")     # order of the mechanism gases (bed.txt, f_xc[13..15])
+
+
+def read_bed(run):
+    """bed.txt: time, m_bed, released (all, gas, tar, vapour), Q_reaction; one line per coupling step."""
+    return np.loadtxt(os.path.join(run, "bed.txt"), ndmin=2)
+
+
+def read_outlet_T(cfd):
+    base = os.path.join(cfd, "postProcessing", "outletT")
+    t0 = sorted(os.listdir(base), key=float)[0]
+    return np.loadtxt(os.path.join(base, t0, "surfaceFieldValue.dat"), ndmin=2)
+
+
+def read_energy(cfd):
+    return np.loadtxt(os.path.join(eb.balance_dir(cfd), "energy.dat"), ndmin=2)
+
+
+def balances(run):
+    """Every book of one run: dict with the bed's mass, what the particles released per
+    species (their own counter), what the gas booked, the gas-side closure per species,
+    total and element, and the energy residual."""
+    cfd = os.path.join(run, "cfd")
+    B = read_bed(run)
+    S, names, books = eb.element_books(cfd)
+    _, released_as = setup_cfd.surrogates()
+    dt = S[1, 1] - S[0, 1]
+    m0 = B[0, 1] + B[0, 2]                       # bed mass at the start (mass + what it released)
+    # The coupling step k hands the gas what the updates up to step k-1 released: at the end
+    # the gas has the particles' release up to the second-last line of bed.txt.
+    last = -2
+    out = dict(m0=m0, bed=B, dt=dt, names=names, species={}, elements={})
+    out["lost"] = m0 - B[last, 1]                # the particles' mass loss handed to the gas
+    out["released_total"] = B[last, 2]
+
+    def closure(cols):
+        old, new, outflow, rel, reac, res = cols
+        return dict(change=new[-1] - old[0], out=np.sum(outflow) * dt, released=np.sum(rel) * dt,
+                    reaction=np.sum(reac) * dt,
+                    gap=new[-1] - old[0] + np.sum(outflow) * dt - np.sum(rel) * dt - np.sum(reac) * dt,
+                    worst_step=float(np.abs(res).max()))
+    for k, gas in enumerate(MECH_GASES):
+        sp = released_as[gas]
+        c = closure(eb.book(S, names, sp))
+        c["particles"] = B[last, 3 + k]          # the particles' own cumulative release
+        out["species"][sp] = c
+    out["species"]["N2"] = closure(eb.book(S, names, "N2"))
+    out["gas"] = closure(eb.book(S, names, "gas"))
+    for e, cols in books.items():
+        out["elements"][e] = closure(cols)
+    E = read_energy(cfd)
+    scale = np.abs(E[:, 4]) + np.abs(E[:, 6]) + np.abs(E[:, 8]) + np.abs(E[:, 3] - E[:, 2]) / dt
+    out["energy_residual"] = float((np.abs(E[:, 9]) / scale).max())
+    out["reaction_heat"] = float(np.sum(E[:, 10]) * dt)
+    out["tar_cracked"] = -out["species"]["tar"]["reaction"]
+    return out
+
+
+def loss_times(B, m0, fracs=(0.1, 0.5, 0.9)):
+    """Times at which the bed has lost the fractions `fracs` of its final loss."""
+    loss = m0 - B[:, 1]
+    return [float(np.interp(f * loss[-1], loss, B[:, 0])) for f in fracs]
+
+
+def report(mech, b):
+    lines = ["== %s" % mech]
+    B, m0 = b["bed"], b["m0"]
+    lines.append("bed %.9g kg at the start, %.9g kg at t = %g s: lost %.4f %% (char and ash left %.4f %%)"
+                 % (m0, B[-1, 1], B[-1, 0], 100 * (1 - B[-1, 1] / m0), 100 * B[-1, 1] / m0))
+    t10, t50, t90 = loss_times(B, m0)
+    lines.append("mass loss 10/50/90 %% of the final at t = %.0f / %.0f / %.0f s" % (t10, t50, t90))
+    i2, i3 = (int(np.searchsorted(B[:, 0], t)) for t in (2000.0, 3000.0))
+    if i3 < len(B):
+        lines.append("lost between 2000 and 3000 s: %.4f %% of the initial mass" % (100 * (B[i2, 1] - B[i3, 1]) / m0))
+    gap_total = b["gas"]["gap"]
+    lines.append("mass: particles lost %.12e kg (their release counter %.12e kg); the gas booked %.12e kg released; "
+                 "out %.12e kg + change %.12e kg; gas balance %.2e kg (%.1e of the release)"
+                 % (b["lost"], b["released_total"], b["gas"]["released"], b["gas"]["out"], b["gas"]["change"],
+                    gap_total, abs(gap_total) / b["gas"]["released"]))
+    for sp, c in b["species"].items():
+        extra = (" particles %.12e kg (gas vs particles %.1e)" % (c["particles"], abs(c["released"] - c["particles"])
+                                                                 / max(c["particles"], 1e-300))
+                 if "particles" in c else "")
+        lines.append("  %-4s released %.10e kg, out %.10e kg, change %.10e kg, reaction %+.10e kg, balance %.2e kg%s"
+                     % (sp, c["released"], c["out"], c["change"], c["reaction"], c["gap"], extra))
+    for e, c in b["elements"].items():
+        lines.append("  element %-2s released %.10e kg, out %.10e kg, change %.10e kg, by reactions %+.2e kg, "
+                     "balance %.2e kg" % (e, c["released"], c["out"], c["change"], c["reaction"], c["gap"]))
+    lines.append("tar cracked in the gas %.6e kg; its heat %.6e J (-dh x cracked = %.6e J)"
+                 % (b["tar_cracked"], b["reaction_heat"], -setup_cfd.K_G2["dh"] * b["tar_cracked"]))
+    lines.append("gas energy balance (energy.dat): largest residual %.2e of the step's exchanged heat" % b["energy_residual"])
+    return lines
+
+
+def main():
+    mechs = sys.argv[1:] or [m for m in setup_cfd.MECHS if os.path.isdir(os.path.join(CASE, "run-" + m))]
+    runs = {m: os.path.join(CASE, "run-" + m) for m in mechs}
+    res = {m: balances(r) for m, r in runs.items()}
+    p = setup_cfd.read_params()
+    text = ["packed-bed-pyrolysis: inlet %.2f K -> %.2f K over %g s, then constant to %g s; %d model(s)"
+            % (p["T_start"], p["T_end"], p["t_ramp"], p["t_end"], len(mechs))]
+    for m in mechs:
+        text += report(m, res[m])
+    open(os.path.join(CASE, "results.txt"), "w").write("\n".join(text) + "\n")
+    print("\n".join(text))
+
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    os.makedirs(os.path.join(CASE, "figures"), exist_ok=True)
+    fig, ax = plt.subplots(figsize=(7, 4.5))
+    for m in mechs:
+        B = res[m]["bed"]
+        ax.plot(B[:, 0], B[:, 1] / res[m]["m0"], label=m)
+    ax.set_xlabel("time (s)")
+    ax.set_ylabel("bed mass / initial mass")
+    ax.axvspan(2000, 3000, color="0.9", zorder=0)
+    ax.legend(loc="lower left")
+    ax2 = ax.twinx()
+    t = np.linspace(0, p["t_end"], 200)
+    ax2.plot(t, np.interp(t, [0, p["t_ramp"]], [p["T_start"], p["T_end"]]) - 273.15, "k:", lw=1)
+    ax2.set_ylabel("gas inlet temperature (C, dotted)")
+    ax.set_title("Coupled bed: mass loss of the three models of Table 2 (no measurements)")
+    fig.tight_layout()
+    fig.savefig(os.path.join(CASE, "figures", "fig_mass_loss.png"), dpi=110)
+
+    fig, axs = plt.subplots(len(mechs), 1, figsize=(7, 2.6 * len(mechs) + 0.6), squeeze=False, sharex=True)
+    for ax, m in zip(axs[:, 0], mechs):
+        cfd = os.path.join(runs[m], "cfd")
+        S, names = eb.read_species(cfd)
+        gas_out = eb.book(S, names, "gas")[2]
+        for sp in ("H2O", "CO", "tar"):
+            ax.plot(S[:, 1], 100 * eb.book(S, names, sp)[2] / gas_out, label="%s (outflow share)" % sp)
+        ax.set_ylabel("mass %")
+        ax.set_title(m, fontsize=9)
+        axT = ax.twinx()
+        T = read_outlet_T(cfd)
+        axT.plot(T[:, 0], T[:, 1] - 273.15, "k--", lw=1, label="T outlet")
+        axT.set_ylabel("T outlet (C, dashed)")
+        ax.legend(loc="upper left", fontsize=7)
+    axs[-1, 0].set_xlabel("time (s)")
+    fig.tight_layout()
+    fig.savefig(os.path.join(CASE, "figures", "fig_outlet.png"), dpi=110)
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,179 @@
+#!/usr/bin/python3
+# SPDX-License-Identifier: GPL-3.0-or-later
+"""Writes one run of packed-bed-pyrolysis: RUN/cfd (the xdemFoam case: nitrogen entering
+the reactor column from below with the inlet temperature programme of params.lig, gas energy,
+species N2 H2O CO tar with OpenFOAM's JANAF/Sutherland thermo, tar cracking k_G2 through
+OpenFOAM's chemistry) and RUN/in.setup (the LIGGGHTS side's mechanism, its amendments and the
+species map, included by in.pyrolysis).  See README.md.
+
+    ./setup_cfd.py [--mech gronli|kung|balci] [--run DIR] [--cfd-ranks N] [--set NAME=VALUE ...]
+
+--set overrides a variable of params.lig on both sides (the test's reduced bed)."""
+import argparse
+import os
+import re
+import shutil
+import sys
+
+CASE = os.path.dirname(os.path.abspath(__file__))
+ROOT = os.environ.get("XDEM_ROOT") or os.path.dirname(os.path.dirname(CASE))
+sys.path.insert(0, os.path.join(ROOT, "openfoam-coupling"))
+import foamcase  # noqa: E402  (the dictionary writer shared with the tests)
+
+R = 8.314462618
+MECHS = ("gronli", "kung", "balci")
+# Table 2, k_G2 (Groenli): tar -> gas in the gas phase, A 1/s, Ea J/mol, dh J/kg (< 0 exothermic)
+K_G2 = dict(A=2.3e4, Ea=80e3, dh=-50e3)
+TAR_CO = 4   # the tar surrogate (CO)4: README, "Species and surrogates"
+
+
+def read_params(fname=os.path.join(CASE, "params.lig")):
+    p = {}
+    for line in open(fname):
+        m = re.match(r"^variable\s+(\w+)\s+index\s+(\S+)", line)
+        if m:
+            p[m.group(1)] = float(m.group(2))
+    return p
+
+
+def cells(length, size, what):
+    n = int(round(length / size))
+    if n < 1 or abs(n * size - length) > 1e-9 * length:
+        sys.exit("setup_cfd.py: %s = %g m does not divide the length %g m" % (what, size, length))
+    return n
+
+
+def surrogates():
+    """The CFD species {name: dict(W g/mol, high, low, elements)} and the particle gas each
+    mechanism gas is released as.  H2O and CO: OpenFOAM's therm.dat (Burcat); N2: the
+    GRI-Mech 3.0 data of foamcase.JANAF; tar: (CO)4, a bookkeeping molecule whose NASA
+    coefficients are 4 x CO's with the enthalpy raised by -dh of k_G2 per kg, so that
+    tar = 4 CO releases Table 2's 50 kJ/kg at every temperature."""
+    co = foamcase.therm_dat("CO")
+    h2o = foamcase.therm_dat("H2O")
+    n2 = dict(foamcase.JANAF["N2"], elements={"N": 2})
+    W_tar = TAR_CO * co["W"]
+    shift = -K_G2["dh"] * W_tar * 1e-3 / R      # J/kg * kg/mol / R = K
+    tar = dict(W=W_tar, Tlow=co["Tlow"], Thigh=co["Thigh"], Tcommon=co["Tcommon"], elements={e: TAR_CO * n for e, n in co["elements"].items()},
+               **{r: tuple(TAR_CO * c + (shift if k == 5 else 0.0) for k, c in enumerate(co[r]))
+                  for r in ("high", "low")})
+    species = {"N2": n2, "H2O": h2o, "CO": co, "tar": tar}
+    released_as = {"vapour": "H2O", "gas": "CO", "tar": "tar"}
+    return species, released_as
+
+
+def sensible_enthalpy(d, T):
+    """h(T) - h(298.15 K) of NASA data d, J/kg (low range: T <= 1000 K here)."""
+    a = d["low"]
+
+    def h(t):
+        return R * (sum(a[k] * t ** (k + 1) / (k + 1) for k in range(5)) + a[5]) / (d["W"] * 1e-3)
+    return h(T) - h(298.15)
+
+
+def inlet_programme(p):
+    """OpenFOAM table of the inlet temperature: (t, T) points, linear in between."""
+    pts = [(0.0, p["T_start"]), (p["t_ramp"], p["T_end"]), (max(p["t_end"], p["t_ramp"]) + 1e6, p["T_end"])]
+    return "(%s)" % " ".join("(%.17g %.17g)" % q for q in pts)
+
+
+def write_cfd(cfd, p, species, cfd_ranks):
+    x0, y0, H = -p["half_x"], -p["half_y"], p["cfd_top"]
+    nx = cells(2 * p["half_x"], p["cfd_dx"], "cfd_dx")
+    ny = cells(2 * p["half_y"], p["cfd_dx"], "cfd_dx")
+    nz = cells(H, p["cfd_dz"], "cfd_dz")
+    dt_f = p["every"] * p["dt"]
+    n_steps = int(round(p["t_end"] / dt_f))
+    if os.path.isdir(cfd):
+        shutil.rmtree(cfd)
+    foamcase.write(cfd, "blockMeshDict", foamcase.box_block_mesh((x0, y0, 0.0), (-x0, -y0, H), (nx, ny, nz)))
+    foamcase.write_column_flow_fields(cfd, p["u_in"])
+    # outlet zeroGradient (no backflow): the balances see exactly what leaves
+    foamcase.write(cfd, "T", foamcase.field("T", "%.17g" % p["T0"], [
+        ("inlet", "type uniformFixedValue; uniformValue table %s; value uniform %.17g;"
+         % (inlet_programme(p), p["T_start"])),
+        ("outlet", "type zeroGradient;"), ("walls", "type zeroGradient;")], align=True))
+    for name in species:
+        y = "1" if name == "N2" else "0"
+        foamcase.write(cfd, name, foamcase.field(name, y, [
+            ("inlet", "type fixedValue; value uniform %s;" % y), ("outlet", "type zeroGradient;"),
+            ("walls", "type zeroGradient;")], align=True))
+    foamcase.write(cfd, "g", foamcase.gravity("(0 0 -9.81)"))
+    foamcase.write(cfd, "transportProperties", foamcase.transport_properties(None, None, energy=True))
+    entries = [foamcase.janaf_specie(n, p_ref=p["p0"], data=d, elements=d["elements"]) for n, d in species.items()]
+    foamcase.write(cfd, "thermophysicalProperties", foamcase.thermophysical_properties(
+        entries, inert="N2", reacting=True))
+    foamcase.write(cfd, "thermo.gas", foamcase.species_blocks(entries))
+    nu = species["tar"]["W"] / species["CO"]["W"]    # = 4: mass yield 1 of Table 2
+    foamcase.write(cfd, "reactions", foamcase.reactions(
+        list(species), [("k_G2", "tar = %.17gCO" % nu, K_G2["A"], K_G2["Ea"] / R)],
+        elements=sorted({e for d in species.values() for e in d["elements"]})))
+    foamcase.write(cfd, "chemistryProperties", foamcase.chemistry_properties())
+    foamcase.write(cfd, "couplingProperties", foamcase.coupling_properties(
+        300.0, voidage_model="divided", shells=3, points_per_shell=10, smoothing_length=p["smoothing"],
+        min_voidage=0.3, interpolation="cellPoint"))
+    foamcase.write(cfd, "controlDict", foamcase.control_dict(
+        (n_steps + 2) * dt_f, dt_f, max(1, int(round(p["write_every"] / dt_f))), write_precision=10,
+        time_precision=8, write_compression="off",
+        functions=foamcase.functions([foamcase.patch_average("outletT", "outlet", "T", compact=True)])))
+    foamcase.write(cfd, "fvSchemes", foamcase.FV_SCHEMES.replace(
+        "div(phi,U) Gauss limitedLinearV 1;",
+        "div(phi,U) Gauss upwind; div(phi,h) Gauss linearUpwind grad(h); div(phi,Yi) Gauss upwind;"))
+    # p to 1e-13 Pa: the gas mass closes to ~1e-12 of the release; fluid steps of 1 s are
+    # Courant numbers of ~50: a Krylov solver for U (packed-bed-heating)
+    foamcase.write(cfd, "fvSolution", foamcase.fv_solution("1e-13", "1e-12", "1e-12", n_outer=2, n_correctors=2,
+                                                           t_tolerance="1e-14").replace(
+        "solver smoothSolver; smoother symGaussSeidel; tolerance 1e-12",
+        "solver PBiCGStab; preconditioner DILU; tolerance 1e-12"))
+    foamcase.write(cfd, "decomposeParDict", foamcase.decompose_par_dict((cfd_ranks, 1, 1)))
+    return (nx, ny, nz), dt_f, n_steps
+
+
+def write_dem_setup(path, mech, p, overrides, species, released_as):
+    """in.setup: the overrides (index variables defined before params.lig win), the
+    mechanism, and per mechanism gas its CFD species, molar mass and mean c_p."""
+    lines = ["# written by setup_cfd.py: run-specific settings, included by in.pyrolysis before params.lig"]
+    lines += ["variable\t%s index %s" % (k, v) for k, v in overrides]
+    lines.append("variable\tmech index %s" % mech)
+    amend, names = [], []
+    for gas, cfd_name in released_as.items():
+        d = species[cfd_name]
+        # the particle books the released gas with a constant c_p: the CFD thermo's mean over
+        # 300-800 K, so both sides agree on its enthalpy there to the c_p(T) curvature
+        cp = (sensible_enthalpy(d, 800.0) - sensible_enthalpy(d, 300.0)) / 500.0
+        amend.append('mechanism_line "species %s cp %.6g molar_mass %.10g"' % (gas, cp, d["W"] * 1e-3))
+        names.append("species_name %s:%s" % (gas, cfd_name))
+    lines.append("variable\tmech_amend string '%s'" % " ".join(amend))
+    lines.append("variable\tspecies_map string '%s'" % " ".join(names))
+    with open(path, "w") as f:
+        f.write("\n".join(lines) + "\n")
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--mech", default="gronli", choices=MECHS)
+    ap.add_argument("--run", default=None, help="run directory (default: CASE/run-MECH)")
+    ap.add_argument("--cfd-ranks", type=int, default=1)
+    ap.add_argument("--set", action="append", default=[], metavar="NAME=VALUE")
+    a = ap.parse_args()
+    p = read_params()
+    overrides = []
+    for s in a.set:
+        k, _, v = s.partition("=")
+        if k not in p:
+            sys.exit("setup_cfd.py: --set %s: no variable %s in params.lig (known: %s)" % (s, k, " ".join(sorted(p))))
+        p[k] = float(v)
+        overrides.append((k, v))
+    if a.cfd_ranks < 1:
+        sys.exit("setup_cfd.py: --cfd-ranks must be >= 1, got %d" % a.cfd_ranks)
+    run = os.path.abspath(a.run or os.path.join(CASE, "run-" + a.mech))
+    os.makedirs(run, exist_ok=True)
+    species, released_as = surrogates()
+    n, dt_f, n_steps = write_cfd(os.path.join(run, "cfd"), p, species, a.cfd_ranks)
+    write_dem_setup(os.path.join(run, "in.setup"), a.mech, p, overrides, species, released_as)
+    print("setup_cfd.py: %s: cfd/ with %d x %d x %d cells, fluid step %g s (%d steps), %d CFD rank(s), mechanism %s"
+          % (run, n[0], n[1], n[2], dt_f, n_steps, a.cfd_ranks, a.mech))
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,168 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
+"""cases/packed-bed-pyrolysis reduced: 30 beech spheres (Table 1) settled once, then 150 s
+under nitrogen at 1000 K (Groenli + drying, tar cracking in the gas), run through the case's
+own Allrun in copies of the case folder on 1 DEM x 1 CFD, 2 x 1 and 1 x 2 ranks from the
+same settled bed.
+
+Every figure is a balance of independent books: the particles' own cumulative release
+(fix xdem/conversion, bed.txt) and bed mass (sum of rmass), the gas side's species books
+(xdemFoam's species.dat: inventory, outflow, release, reaction), the element compositions
+(thermo.gas, checked here against the surrogate formulas written in this file) and the gas
+energy balance (energy.dat)."""
+import concurrent.futures
+import os
+import shutil
+import subprocess
+import sys
+import tempfile
+import unittest
+
+import numpy as np
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+sys.path.insert(0, HERE)
+sys.path.insert(0, os.path.join(HERE, "openfoam"))
+import xdem_cases as xc  # noqa: E402
+import xdem_testutil as tu  # noqa: E402
+
+CASE = os.path.join(xc.ROOT, "cases", "packed-bed-pyrolysis")
+sys.path.insert(0, CASE)
+sys.path.insert(0, os.path.join(xc.ROOT, "openfoam-coupling"))
+import element_balance as eb  # noqa: E402
+
+# 150 s of gas at 1000 K: the particles' outer shells reach pyrolysis temperatures, so
+# vapour, gas and tar are all released and tar cracks in the gas.
+SET = "T_start=1000 T_end=1000 t_ramp=1 t_end=150 write_every=150"
+NPARTICLES = 30
+RANKS = {"1x1": (1, 1), "2x1": (2, 1), "1x2": (1, 2)}   # (DEM, CFD)
+# The surrogates of the case's README, written out here: atoms per molecule.
+FORMULAS = {"N2": {"N": 2}, "H2O": {"H": 2, "O": 1}, "CO": {"C": 1, "O": 1}, "tar": {"C": 4, "O": 4}}
+
+
+def copy_case(dest):
+    shutil.copytree(CASE, dest, ignore=shutil.ignore_patterns("figures", "fill", "run-*", "log.*", "results.txt",
+                                                              "__pycache__"))
+
+
+def run_allrun(work, dem, cfd, bed):
+    env = dict(os.environ, XDEM_ROOT=xc.ROOT, XDEM_BUILD=xc.build_dir(), NP=str(dem), CFD_NP=str(cfd),
+               SET=SET, BED=bed, MECHS="gronli")
+    return subprocess.run(["bash", "Allrun"], cwd=work, env=env, stdout=subprocess.PIPE,
+                          stderr=subprocess.STDOUT, text=True, errors="replace", timeout=900)
+
+
+class PyrolysisCaseReduced(unittest.TestCase):
+    @classmethod
+    def setUpClass(cls):
+        tu.require_binaries(*xc.BINARIES)
+        top = tempfile.mkdtemp(prefix="xdem-pyrolysis-")
+        # one settled bed for all runs (1 rank)
+        fill = os.path.join(top, "fill")
+        os.makedirs(fill)
+        subprocess.run([os.path.join(xc.build_dir(), "bin", "liggghts-xdem"), "-in",
+                        os.path.join(xc.ROOT, "cases", "packed-bed-pyrolysis-decoupled", "in.fill"),
+                        "-var", "px", "1", "-var", "nparticles", str(NPARTICLES), "-log", "log.fill"],
+                       cwd=fill, stdout=subprocess.DEVNULL, stderr=subprocess.STDOUT, check=True, timeout=600)
+        bed = os.path.join(fill, "bed.restart")
+        cls.work = {}
+        for k in RANKS:
+            cls.work[k] = os.path.join(top, k, "packed-bed-pyrolysis")
+            copy_case(cls.work[k])
+        with concurrent.futures.ThreadPoolExecutor(max_workers=len(RANKS)) as ex:
+            futs = {k: ex.submit(run_allrun, cls.work[k], d, c, bed) for k, (d, c) in RANKS.items()}
+            cls.proc = {k: f.result() for k, f in futs.items()}
+        import plot   # the case's balances (plot.py), on the serial run
+        cls.b = {k: plot.balances(os.path.join(w, "run-gronli")) for k, w in cls.work.items()
+                 if cls.proc[k].returncode == 0}
+
+    def result(self, k="1x1"):
+        self.assertEqual(self.proc[k].returncode, 0, self.proc[k].stdout[-3000:])
+        return self.b[k]
+
+    def test_runs_and_writes_results(self):
+        for k in RANKS:
+            self.assertEqual(self.proc[k].returncode, 0, self.proc[k].stdout[-3000:])
+            for f in ("results.txt", "figures/fig_mass_loss.png", "figures/fig_outlet.png",
+                      "run-gronli/cfd/postProcessing/xdemCoupling/0/elements.dat"):
+                self.assertGreater(os.path.getsize(os.path.join(self.work[k], f)), 0, f)
+        b = self.result()
+        self.assertEqual(len(b["bed"]), 150)   # one line per coupling step of 1 s
+
+    def test_mass_particles_equal_gas(self):
+        b = self.result()
+        # every mechanism gas is released (the test would be empty otherwise)
+        for sp in ("H2O", "CO", "tar"):
+            self.assertGreater(b["species"][sp]["particles"], 1e-3 * b["lost"], sp)
+        # The particles' own books: mass lost = their release counter (sums of 30 particles'
+        # masses printed with 15 digits: 1e-12 of the loss is round-off).
+        self.assertLess(abs(b["lost"] - b["released_total"]) / b["lost"], 1e-12)
+        # what the gas booked as released, per species = the particles' counter (round-off)
+        worst_gas = 0.0
+        for sp in ("H2O", "CO", "tar"):
+            c = b["species"][sp]
+            self.assertLess(abs(c["released"] - c["particles"]) / c["particles"], 1e-12, sp)
+            # in the gas: released + produced = out + change; the species solver's absolute
+            # tolerance 1e-14 per step over 150 steps, relative to the release: 1e-10
+            worst_gas = max(worst_gas, abs(c["gap"]) / b["lost"])
+        g = b["gas"]
+        tu.report("pyrolysis (reduced): lost %.6e kg = release %.6e kg (%.1e); gas booked %.6e kg; out %.6e + change "
+                  "%.6e; gas balance %.1e, worst species balance %.1e of the loss"
+                  % (b["lost"], b["released_total"], abs(b["lost"] - b["released_total"]) / b["lost"], g["released"],
+                     g["out"], g["change"], abs(g["gap"]) / g["released"], worst_gas))
+        self.assertLess(abs(g["released"] - b["lost"]) / b["lost"], 1e-12)
+        self.assertLess(abs(g["gap"]) / g["released"], 1e-10)      # continuity: pressure solver tolerance
+        self.assertLess(worst_gas, 1e-10)
+        # nitrogen only flows through (in = out + change)
+        self.assertLess(abs(b["species"]["N2"]["gap"]) / b["species"]["N2"]["out"], 1e-10)
+
+    def test_elements(self):
+        b = self.result()
+        comp = eb.read_elements(os.path.join(self.work["1x1"], "run-gronli", "cfd"))
+        self.assertEqual(comp, FORMULAS)
+        cracked = b["tar_cracked"]
+        self.assertGreater(cracked, 1e-3 * b["species"]["tar"]["particles"])   # tar does crack
+        # tar = 4 CO: the CO formed is the tar cracked (mass yield 1)
+        self.assertLess(abs(b["species"]["CO"]["reaction"] - cracked) / cracked, 1e-10)
+        worst = 0.0
+        for e, c in b["elements"].items():
+            # the gas reactions neither make nor destroy an element (round-off of the rates)
+            self.assertLess(abs(c["reaction"]), 1e-12 * cracked, e)
+            scale = c["released"] if e != "N" else c["out"]
+            worst = max(worst, abs(c["gap"]) / scale)
+            tu.report("pyrolysis (reduced): element %s released %.6e kg, out %.6e, change %.6e, by reactions %.1e, "
+                      "balance %.1e relative" % (e, c["released"], c["out"], c["change"], c["reaction"],
+                                                 abs(c["gap"]) / scale))
+        self.assertLess(worst, 1e-10)
+        # released elements from the particles' own counter and the formulas here
+        W = {"C": 12.011, "H": 1.008, "O": 15.999}
+        h2o = b["species"]["H2O"]["particles"]
+        self.assertLess(abs(b["elements"]["H"]["released"] - h2o * 2 * W["H"] / (2 * W["H"] + W["O"]))
+                        / b["elements"]["H"]["released"], 1e-12)
+
+    def test_energy_and_reaction_heat(self):
+        b = self.result()
+        tu.report("pyrolysis (reduced): gas energy residual %.1e; reaction heat %.6e J, -dh x cracked %.6e J"
+                  % (b["energy_residual"], b["reaction_heat"], 50e3 * b["tar_cracked"]))
+        self.assertLess(b["energy_residual"], 1e-10)
+        # Table 2: k_G2 releases 50 kJ per kg of tar at every temperature (the surrogate's
+        # thermo is 4 CO with +50 kJ/kg); the chemistry integrates over the step from its
+        # start state, the balance takes the step's heat: 1e-8 covers the ODE tolerance 1e-10
+        self.assertLess(abs(b["reaction_heat"] - 50e3 * b["tar_cracked"]) / (50e3 * b["tar_cracked"]), 1e-8)
+
+    def test_ranks_agree(self):
+        # 2 DEM x 1 CFD and 1 x 2 against 1 x 1: the bed mass history and the gas's species
+        # books; the drying bed of test_coupling_species measured 1.1e-8 from the linear
+        # solvers' tolerances, 1e-7 leaves a factor 10.
+        a = self.result("1x1")
+        for k in ("2x1", "1x2"):
+            c = self.result(k)
+            dm = float(np.abs(a["bed"][:, 1] - c["bed"][:, 1]).max() / a["lost"])
+            ds = max(abs(a["species"][sp]["out"] - c["species"][sp]["out"]) / a["species"][sp]["released"]
+                     for sp in ("H2O", "CO", "tar"))
+            tu.report("pyrolysis (reduced) %s vs 1x1: bed mass %.1e of the loss, species outflow %.1e" % (k, dm, ds))
+            self.assertLess(dm, 1e-7)
+            self.assertLess(ds, 1e-7)
+
+
+if __name__ == "__main__":
+    unittest.main()
