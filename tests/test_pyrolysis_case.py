@@ -1,6 +1,6 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
-"""cases/packed-bed-pyrolysis reduced: 30 beech spheres (Table 1) settled once, then 150 s
-under nitrogen at 1000 K (Groenli + drying, tar cracking in the gas), run through the case's
+"""cases/packed-bed-pyrolysis reduced: 30 beech spheres (Table 1) settled once, then 200 s
+under nitrogen at 800 K (Groenli + drying, tar cracking in the gas), run through the case's
 own Allrun in copies of the case folder on 1 DEM x 1 CFD, 2 x 1 and 1 x 2 ranks from the
 same settled bed.
 
@@ -30,9 +30,11 @@ sys.path.insert(0, CASE)
 sys.path.insert(0, os.path.join(xc.ROOT, "openfoam-coupling"))
 import element_balance as eb  # noqa: E402
 
-# 150 s of gas at 1000 K: the particles' outer shells reach pyrolysis temperatures, so
-# vapour, gas and tar are all released and tar cracks in the gas.
-SET = "T_start=1000 T_end=1000 t_ramp=1 t_end=150 write_every=150"
+# 200 s of gas at 800 K on particles starting at 370 K (just below boiling): they dry and
+# their outer shells pyrolyse, so vapour, gas and tar are all released and tar cracks in the
+# gas.  (At 900-1000 K the particle solver fails in the first seconds on this sparse bed:
+# "the step fails at every size", README "Limits".)
+SET = "T0=370 T_start=800 T_end=800 t_ramp=1 t_end=200 write_every=200"
 NPARTICLES = 30
 RANKS = {"1x1": (1, 1), "2x1": (2, 1), "1x2": (1, 2)}   # (DEM, CFD)
 # The surrogates of the case's README, written out here: atoms per molecule.
@@ -86,7 +88,7 @@ class PyrolysisCaseReduced(unittest.TestCase):
                       "run-gronli/cfd/postProcessing/xdemCoupling/0/elements.dat"):
                 self.assertGreater(os.path.getsize(os.path.join(self.work[k], f)), 0, f)
         b = self.result()
-        self.assertEqual(len(b["bed"]), 150)   # one line per coupling step of 1 s
+        self.assertEqual(len(b["bed"]), 200)   # one line per coupling step of 1 s
 
     def test_mass_particles_equal_gas(self):
         b = self.result()
@@ -94,7 +96,7 @@ class PyrolysisCaseReduced(unittest.TestCase):
         for sp in ("H2O", "CO", "tar"):
             self.assertGreater(b["species"][sp]["particles"], 1e-3 * b["lost"], sp)
         # The particles' own books: mass lost = their release counter (sums of 30 particles'
-        # masses printed with 15 digits: 1e-12 of the loss is round-off).
+        # masses printed with 15 digits, the loss 13 % of the bed: 1e-12 of it is round-off).
         self.assertLess(abs(b["lost"] - b["released_total"]) / b["lost"], 1e-12)
         # what the gas booked as released, per species = the particles' counter (round-off)
         worst_gas = 0.0

@@ -72,8 +72,12 @@ def balances(run):
     for e, cols in books.items():
         out["elements"][e] = closure(cols)
     E = read_energy(cfd)
-    scale = np.abs(E[:, 4]) + np.abs(E[:, 6]) + np.abs(E[:, 8]) + np.abs(E[:, 3] - E[:, 2]) / dt
-    out["energy_residual"] = float((np.abs(E[:, 9]) / scale).max())
+    # the residual against the largest power the gas exchanged in a step of the run (at the
+    # steady end every flow is ~1e-11 W and a per-step ratio would measure the round-off of H)
+    power = np.abs(E[:, 4]) + np.abs(E[:, 5]) + np.abs(E[:, 6]) + np.abs(E[:, 8]) + np.abs(E[:, 10])
+    out["energy_residual"] = float(np.abs(E[:, 9]).max() / power.max())
+    out["energy_power_max"] = float(power.max())
+    out["heat_views"] = float(np.abs(E[:, 6] - E[:, 7]).max() / np.abs(E[:, 6]).max())
     out["reaction_heat"] = float(np.sum(E[:, 10]) * dt)
     out["tar_cracked"] = -out["species"]["tar"]["reaction"]
     return out
@@ -111,7 +115,9 @@ def report(mech, b):
                      "balance %.2e kg" % (e, c["released"], c["out"], c["change"], c["reaction"], c["gap"]))
     lines.append("tar cracked in the gas %.6e kg; its heat %.6e J (-dh x cracked = %.6e J)"
                  % (b["tar_cracked"], b["reaction_heat"], -setup_cfd.K_G2["dh"] * b["tar_cracked"]))
-    lines.append("gas energy balance (energy.dat): largest residual %.2e of the step's exchanged heat" % b["energy_residual"])
+    lines.append("gas energy balance (energy.dat): largest step residual %.1e of the largest exchanged power (%.4g W); "
+                 "heat to the particles, cells' vs particles' view %.1e" % (b["energy_residual"], b["energy_power_max"],
+                                                                            b["heat_views"]))
     return lines
 
 

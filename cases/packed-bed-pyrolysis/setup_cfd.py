@@ -20,7 +20,12 @@ ROOT = os.environ.get("XDEM_ROOT") or os.path.dirname(os.path.dirname(CASE))
 sys.path.insert(0, os.path.join(ROOT, "openfoam-coupling"))
 import foamcase  # noqa: E402  (the dictionary writer shared with the tests)
 
-R = 8.314462618
+R = 8.314462618                     # J/(mol K), for Ta = Ea/R of Table 2
+# The gas constant OpenFOAM v1912 turns NASA coefficients (units of R) into enthalpies with:
+# R = N_A k, N_A its built-in 6.0221417930e23, k = 1.38065e-23 of the packaged etc/controlDict
+# (DimensionedConstants).  The tar's heat-of-formation shift uses it, else the heat of
+# cracking is off by 7e-7.
+R_OPENFOAM = 6.0221417930e23 * 1.38065e-23
 MECHS = ("gronli", "kung", "balci")
 # Table 2, k_G2 (Groenli): tar -> gas in the gas phase, A 1/s, Ea J/mol, dh J/kg (< 0 exothermic)
 K_G2 = dict(A=2.3e4, Ea=80e3, dh=-50e3)
@@ -53,7 +58,7 @@ def surrogates():
     h2o = foamcase.therm_dat("H2O")
     n2 = dict(foamcase.JANAF["N2"], elements={"N": 2})
     W_tar = TAR_CO * co["W"]
-    shift = -K_G2["dh"] * W_tar * 1e-3 / R      # J/kg * kg/mol / R = K
+    shift = -K_G2["dh"] * W_tar * 1e-3 / R_OPENFOAM      # J/kg * kg/mol / R = K
     tar = dict(W=W_tar, Tlow=co["Tlow"], Thigh=co["Thigh"], Tcommon=co["Tcommon"], elements={e: TAR_CO * n for e, n in co["elements"].items()},
                **{r: tuple(TAR_CO * c + (shift if k == 5 else 0.0) for k, c in enumerate(co[r]))
                   for r in ("high", "low")})
@@ -67,7 +72,7 @@ def sensible_enthalpy(d, T):
     a = d["low"]
 
     def h(t):
-        return R * (sum(a[k] * t ** (k + 1) / (k + 1) for k in range(5)) + a[5]) / (d["W"] * 1e-3)
+        return R_OPENFOAM * (sum(a[k] * t ** (k + 1) / (k + 1) for k in range(5)) + a[5]) / (d["W"] * 1e-3)
     return h(T) - h(298.15)
 
 
