@@ -153,8 +153,10 @@ class PyrolysisCaseReduced(unittest.TestCase):
 
     def test_ranks_agree(self):
         # 2 DEM x 1 CFD and 1 x 2 against 1 x 1: the bed mass history and the gas's species
-        # books; the drying bed of test_coupling_species measured 1.1e-8 from the linear
-        # solvers' tolerances, 1e-7 leaves a factor 10.
+        # books.  Measured 3e-14 and 1e-13: every linear solve goes to an absolute tolerance
+        # (p 1e-13 Pa, U 1e-12 m/s, h and Y 1e-14, relTol 0), so a different decomposition
+        # changes only round-off and that; 1e-10 leaves three orders for the Arrhenius
+        # amplification.  (With relTol 0.01 in the intermediate p correctors 1 x 2 was 4e-6 off.)
         a = self.result("1x1")
         for k in ("2x1", "1x2"):
             c = self.result(k)
@@ -162,8 +164,8 @@ class PyrolysisCaseReduced(unittest.TestCase):
             ds = max(abs(a["species"][sp]["out"] - c["species"][sp]["out"]) / a["species"][sp]["released"]
                      for sp in ("H2O", "CO", "tar"))
             tu.report("pyrolysis (reduced) %s vs 1x1: bed mass %.1e of the loss, species outflow %.1e" % (k, dm, ds))
-            self.assertLess(dm, 1e-7)
-            self.assertLess(ds, 1e-7)
+            self.assertLess(dm, 1e-10)
+            self.assertLess(ds, 1e-10)
 
 
 if __name__ == "__main__":

@@ -6,7 +6,7 @@
 
 Writes results.txt (per model: mass, species and element balances, energy residual,
 times of the bed's mass loss) and figures/fig_mass_loss.png (the fig. 9 analogue),
-figures/fig_outlet.png (outlet composition and temperature).  The balances are those of
+figures/fig_outlet.png (outlet composition and temperature, area averages).  The balances are those of
 balances() (also used by tests/test_pyrolysis_case.py)."""
 import os
 import re
@@ -29,8 +29,9 @@ def read_bed(run):
     return np.loadtxt(os.path.join(run, "bed.txt"), ndmin=2)
 
 
-def read_outlet_T(cfd):
-    base = os.path.join(cfd, "postProcessing", "outletT")
+def read_outlet(cfd):
+    """Area averages on the outlet per fluid step: time, T, Y_H2O, Y_CO, Y_tar (setup_cfd.py)."""
+    base = os.path.join(cfd, "postProcessing", "outlet")
     t0 = sorted(os.listdir(base), key=float)[0]
     return np.loadtxt(os.path.join(base, t0, "surfaceFieldValue.dat"), ndmin=2)
 
@@ -155,16 +156,13 @@ def main():
 
     fig, axs = plt.subplots(len(mechs), 1, figsize=(7, 2.6 * len(mechs) + 0.6), squeeze=False, sharex=True)
     for ax, m in zip(axs[:, 0], mechs):
-        cfd = os.path.join(runs[m], "cfd")
-        S, names = eb.read_species(cfd)
-        gas_out = eb.book(S, names, "gas")[2]
-        for sp in ("H2O", "CO", "tar"):
-            ax.plot(S[:, 1], 100 * eb.book(S, names, sp)[2] / gas_out, label="%s (outflow share)" % sp)
-        ax.set_ylabel("mass %")
+        O = read_outlet(os.path.join(runs[m], "cfd"))
+        for k, sp in enumerate(("H2O", "CO", "tar")):
+            ax.plot(O[:, 0], 100 * O[:, 2 + k], label=sp)
+        ax.set_ylabel("outlet mass fraction (%)")
         ax.set_title(m, fontsize=9)
         axT = ax.twinx()
-        T = read_outlet_T(cfd)
-        axT.plot(T[:, 0], T[:, 1] - 273.15, "k--", lw=1, label="T outlet")
+        axT.plot(O[:, 0], O[:, 1] - 273.15, "k--", lw=1, label="T outlet")
         axT.set_ylabel("T outlet (C, dashed)")
         ax.legend(loc="upper left", fontsize=7)
     axs[-1, 0].set_xlabel("time (s)")

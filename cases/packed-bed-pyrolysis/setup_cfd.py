@@ -120,16 +120,19 @@ def write_cfd(cfd, p, species, cfd_ranks):
     foamcase.write(cfd, "controlDict", foamcase.control_dict(
         (n_steps + 2) * dt_f, dt_f, max(1, int(round(p["write_every"] / dt_f))), write_precision=10,
         time_precision=8, write_compression="off",
-        functions=foamcase.functions([foamcase.patch_average("outletT", "outlet", "T", compact=True)])))
+        functions=foamcase.functions([foamcase.patch_average("outlet", "outlet", "T H2O CO tar", compact=True)])))
     foamcase.write(cfd, "fvSchemes", foamcase.FV_SCHEMES.replace(
         "div(phi,U) Gauss limitedLinearV 1;",
         "div(phi,U) Gauss upwind; div(phi,h) Gauss linearUpwind grad(h); div(phi,Yi) Gauss upwind;"))
-    # p to 1e-13 Pa: the gas mass closes to ~1e-12 of the release; fluid steps of 1 s are
-    # Courant numbers of ~50: a Krylov solver for U (packed-bed-heating)
+    # p to 1e-13 Pa in every corrector (relTol 0): the gas mass closes to ~1e-12 of the
+    # release, and the intermediate correctors do not stop at 1 % of a residual that depends
+    # on the decomposition (with relTol 0.01, 1 x 2 ranks differed from 1 x 1 by 4e-6 of the
+    # bed's loss).  Fluid steps of 1 s are Courant numbers of ~50: a Krylov solver for U
+    # (packed-bed-heating).
     foamcase.write(cfd, "fvSolution", foamcase.fv_solution("1e-13", "1e-12", "1e-12", n_outer=2, n_correctors=2,
                                                            t_tolerance="1e-14").replace(
         "solver smoothSolver; smoother symGaussSeidel; tolerance 1e-12",
-        "solver PBiCGStab; preconditioner DILU; tolerance 1e-12"))
+        "solver PBiCGStab; preconditioner DILU; tolerance 1e-12").replace("relTol 0.01;", "relTol 0;"))
     foamcase.write(cfd, "decomposeParDict", foamcase.decompose_par_dict((cfd_ranks, 1, 1)))
     return (nx, ny, nz), dt_f, n_steps
 
