@@ -151,6 +151,12 @@ def write_dem_setup(path, mech, p, overrides, species, released_as):
         cp = (sensible_enthalpy(d, 800.0) - sensible_enthalpy(d, 300.0)) / 500.0
         amend.append('mechanism_line "species %s cp %.6g molar_mass %.10g"' % (gas, cp, d["W"] * 1e-3))
         names.append("species_name %s:%s" % (gas, cfd_name))
+    if mech == "balci":
+        # Table 2's k_G1 of Balci with the char yield of the preset (mechanism.md) and the heat
+        # of params.lig: the printed -4500 kJ/kg is exothermic in the paper's convention and
+        # runs the bed away (README, "The three models")
+        amend.append('mechanism_line "reaction k_G1 wood -> 0.22 char + 0.78 gas A 1.35e9 Ea 123.1e3 dh %.10g"'
+                     % p["balci_dh"])
     lines.append("variable\tmech_amend string '%s'" % " ".join(amend))
     lines.append("variable\tspecies_map string '%s'" % " ".join(names))
     with open(path, "w") as f:
