@@ -12,6 +12,8 @@ Values: a float is written with 17 significant digits (it reads back exactly), a
 as an integer, a string as it stands (a rounded literal such as "1e-8", a quoted name).
 Layout options (compact, width, notes) only change white space and comments."""
 import os
+import re
+import sys
 
 HEADER = "FoamFile\n{\n    version 2.0;\n    format ascii;\n    class %s;\n    object %s;\n}\n"
 
@@ -26,6 +28,37 @@ CLASS = {"U": "volVectorField", "p": "volScalarField", "voidage": "volScalarFiel
 DIMENSIONS = {"U": "[0 1 -1 0 0 0 0]", "p": "[1 -1 -2 0 0 0 0]", "voidage": "[0 0 0 0 0 0 0]",
               "T": "[0 0 0 1 0 0 0]", "k": "[0 2 -2 0 0 0 0]", "epsilon": "[0 2 -3 0 0 0 0]",
               "nut": "[0 2 -1 0 0 0 0]", "alphat": "[1 -1 -1 0 0 0 0]"}
+
+
+def read_lig_params(fname):
+    """{NAME: float} of the lines "variable NAME index VALUE" of a LIGGGHTS parameter file
+    (the params.lig of the cases, read by LIGGGHTS and by their Python set-up scripts)."""
+    p = {}
+    for line in open(fname):
+        m = re.match(r"^variable\s+(\w+)\s+index\s+(\S+)", line)
+        if m:
+            p[m.group(1)] = float(m.group(2))
+    return p
+
+
+def cells_along(length, size, what, who="setup_cfd.py"):
+    """Number of cells of `size` (m) along `length` (m); an error naming the parameter
+    `what` unless they divide it."""
+    n = int(round(length / size))
+    if n < 1 or abs(n * size - length) > 1e-9 * length:
+        sys.exit("%s: %s = %g m does not divide the length %g m" % (who, what, size, length))
+    return n
+
+
+def write_box_column(case, p):
+    """system/blockMeshDict of a case's column from its params.lig values p: the box
+    -half_x..half_x, -half_y..half_y, 0..cfd_top (m) in cells of cfd_dx x cfd_dx x cfd_dz;
+    returns the cells (nx, ny, nz)."""
+    n = (cells_along(2 * p["half_x"], p["cfd_dx"], "cfd_dx"), cells_along(2 * p["half_y"], p["cfd_dx"], "cfd_dx"),
+         cells_along(p["cfd_top"], p["cfd_dz"], "cfd_dz"))
+    write(case, "blockMeshDict", box_block_mesh((-p["half_x"], -p["half_y"], 0.0), (p["half_x"], p["half_y"],
+                                                                                     p["cfd_top"]), n))
+    return n
 
 
 def value(v):

@@ -11,7 +11,6 @@ steps.  See README.md.
 """
 import argparse
 import os
-import re
 import shutil
 import sys
 
@@ -21,20 +20,7 @@ sys.path.insert(0, os.path.join(ROOT, "openfoam-coupling"))
 import foamcase  # noqa: E402  (the dictionary writer shared with the tests)
 
 
-def read_params(fname):
-    p = {}
-    for line in open(fname):
-        m = re.match(r"^variable\s+(\w+)\s+index\s+(\S+)", line)
-        if m:
-            p[m.group(1)] = float(m.group(2))
-    return p
-
-
-def cells(length, size, what):
-    n = int(round(length / size))
-    if n < 1 or abs(n * size - length) > 1e-9 * length:
-        sys.exit("setup_cfd.py: %s = %g m does not divide the length %g m" % (what, size, length))
-    return n
+read_params = foamcase.read_lig_params   # plot.py reads params.lig through this module
 
 
 def main():
@@ -42,17 +28,13 @@ def main():
     ap.add_argument("--cfd-ranks", type=int, default=1)
     a = ap.parse_args()
     p = read_params(os.path.join(CASE, "params.lig"))
-    x0, y0, H = -p["half_x"], -p["half_y"], p["cfd_top"]
-    nx = cells(2 * p["half_x"], p["cfd_dx"], "cfd_dx")
-    ny = cells(2 * p["half_y"], p["cfd_dx"], "cfd_dx")
-    nz = cells(H, p["cfd_dz"], "cfd_dz")
     dt_f = p["every"] * p["dt_heat"]
     n_steps = int(round(p["t_heat"] / dt_f))
     write_every = max(1, int(round(60.0 / dt_f)))          # fields every 60 s
     cfd = os.path.join(CASE, "cfd")
     if os.path.isdir(cfd):
         shutil.rmtree(cfd)
-    foamcase.write(cfd, "blockMeshDict", foamcase.box_block_mesh((x0, y0, 0.0), (-x0, -y0, H), (nx, ny, nz)))
+    nx, ny, nz = foamcase.write_box_column(cfd, p)
     # The gas enters through a distributor below the bed (voidage 1 at the inlet face):
     # U there is the superficial velocity.
     foamcase.write_column_flow_fields(cfd, p["u_super"])

@@ -11,7 +11,6 @@ species map, included by in.pyrolysis).  See README.md.
 --set overrides a variable of params.lig on both sides (the test's reduced bed)."""
 import argparse
 import os
-import re
 import shutil
 import sys
 
@@ -33,19 +32,7 @@ TAR_CO = 4   # the tar surrogate (CO)4: README, "Species and surrogates"
 
 
 def read_params(fname=os.path.join(CASE, "params.lig")):
-    p = {}
-    for line in open(fname):
-        m = re.match(r"^variable\s+(\w+)\s+index\s+(\S+)", line)
-        if m:
-            p[m.group(1)] = float(m.group(2))
-    return p
-
-
-def cells(length, size, what):
-    n = int(round(length / size))
-    if n < 1 or abs(n * size - length) > 1e-9 * length:
-        sys.exit("setup_cfd.py: %s = %g m does not divide the length %g m" % (what, size, length))
-    return n
+    return foamcase.read_lig_params(fname)
 
 
 def surrogates():
@@ -83,15 +70,11 @@ def inlet_programme(p):
 
 
 def write_cfd(cfd, p, species, cfd_ranks):
-    x0, y0, H = -p["half_x"], -p["half_y"], p["cfd_top"]
-    nx = cells(2 * p["half_x"], p["cfd_dx"], "cfd_dx")
-    ny = cells(2 * p["half_y"], p["cfd_dx"], "cfd_dx")
-    nz = cells(H, p["cfd_dz"], "cfd_dz")
     dt_f = p["every"] * p["dt"]
     n_steps = int(round(p["t_end"] / dt_f))
     if os.path.isdir(cfd):
         shutil.rmtree(cfd)
-    foamcase.write(cfd, "blockMeshDict", foamcase.box_block_mesh((x0, y0, 0.0), (-x0, -y0, H), (nx, ny, nz)))
+    n = foamcase.write_box_column(cfd, p)
     foamcase.write_column_flow_fields(cfd, p["u_in"])
     # outlet zeroGradient (no backflow): the balances see exactly what leaves
     foamcase.write(cfd, "T", foamcase.field("T", "%.17g" % p["T0"], [
@@ -134,7 +117,7 @@ def write_cfd(cfd, p, species, cfd_ranks):
         "solver smoothSolver; smoother symGaussSeidel; tolerance 1e-12",
         "solver PBiCGStab; preconditioner DILU; tolerance 1e-12").replace("relTol 0.01;", "relTol 0;"))
     foamcase.write(cfd, "decomposeParDict", foamcase.decompose_par_dict((cfd_ranks, 1, 1)))
-    return (nx, ny, nz), dt_f, n_steps
+    return n, dt_f, n_steps
 
 
 def write_dem_setup(path, mech, p, overrides, species, released_as):
