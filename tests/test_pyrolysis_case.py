@@ -41,6 +41,13 @@ RANKS = {"1x1": (1, 1), "2x1": (2, 1), "1x2": (1, 2)}   # (DEM, CFD)
 FORMULAS = {"N2": {"N": 2}, "H2O": {"H": 2, "O": 1}, "CO": {"C": 1, "O": 1}, "tar": {"C": 4, "O": 4}}
 
 
+def nitrogen_throughput():
+    """kg of N2 that entered over the run (ideal gas at 101325 Pa and 800 K through the
+    0.1 m x 0.05 m inlet at 0.3 m/s for 200 s): the scale of the nitrogen balance, whose net
+    outflow is only the gas inventory's change as it heats."""
+    return 101325.0 * 0.0280134 / (8.314462618 * 800.0) * 0.3 * 0.1 * 0.05 * 200.0
+
+
 def copy_case(dest):
     shutil.copytree(CASE, dest, ignore=shutil.ignore_patterns("figures", "fill", "run-*", "log.*", "results.txt",
                                                               "__pycache__"))
@@ -114,8 +121,8 @@ class PyrolysisCaseReduced(unittest.TestCase):
         self.assertLess(abs(g["released"] - b["lost"]) / b["lost"], 1e-12)
         self.assertLess(abs(g["gap"]) / g["released"], 1e-10)      # continuity: pressure solver tolerance
         self.assertLess(worst_gas, 1e-10)
-        # nitrogen only flows through (in = out + change)
-        self.assertLess(abs(b["species"]["N2"]["gap"]) / b["species"]["N2"]["out"], 1e-10)
+        # nitrogen only flows through (in = out + change), to the pressure solver's tolerance
+        self.assertLess(abs(b["species"]["N2"]["gap"]) / nitrogen_throughput(), 1e-10)
 
     def test_elements(self):
         b = self.result()
@@ -129,7 +136,7 @@ class PyrolysisCaseReduced(unittest.TestCase):
         for e, c in b["elements"].items():
             # the gas reactions neither make nor destroy an element (round-off of the rates)
             self.assertLess(abs(c["reaction"]), 1e-12 * cracked, e)
-            scale = c["released"] if e != "N" else c["out"]
+            scale = c["released"] if e != "N" else nitrogen_throughput()
             worst = max(worst, abs(c["gap"]) / scale)
             tu.report("pyrolysis (reduced): element %s released %.6e kg, out %.6e, change %.6e, by reactions %.1e, "
                       "balance %.1e relative" % (e, c["released"], c["out"], c["change"], c["reaction"],
