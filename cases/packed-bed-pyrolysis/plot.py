@@ -6,7 +6,8 @@
 
 Writes results.txt (per model: mass, species and element balances, energy residual,
 times of the bed's mass loss) and figures/fig_mass_loss.png (the fig. 9 analogue),
-figures/fig_outlet.png (outlet composition and temperature, area averages).  The balances are those of
+figures/fig_outlet.png (outlet composition and temperature, area averages),
+figures/fig_temperatures.png (particle surface and centre temperatures at three heights).  The balances are those of
 balances() (also used by tests/test_pyrolysis_case.py)."""
 import os
 import re
@@ -34,6 +35,31 @@ def read_outlet(cfd):
     base = os.path.join(cfd, "postProcessing", "outlet")
     t0 = sorted(os.listdir(base), key=float)[0]
     return np.loadtxt(os.path.join(base, t0, "surfaceFieldValue.dat"), ndmin=2)
+
+
+def read_bed_dump(run):
+    """dump.pyrolysis (every 100 s): steps and per snapshot the rows id x y z radius mass
+    T_surface T_centre T_mean, sorted by id."""
+    chunks = open(os.path.join(run, "dump.pyrolysis")).read().split("ITEM: TIMESTEP\n")[1:]
+    steps, rows = [], []
+    for c in chunks:
+        head, atoms = c.split("ITEM: ATOMS", 1)
+        steps.append(int(head.split()[0]))
+        a = np.loadtxt(atoms.splitlines()[1:], ndmin=2)
+        rows.append(a[np.argsort(a[:, 0])])
+    return np.array(steps), rows
+
+
+def layer_temperatures(run, dt, layers=3):
+    """Times (s) and, per layer of particles (by height, equal counts, bottom first), the mean
+    surface and centre temperatures (K)."""
+    steps, rows = read_bed_dump(run)
+    order = np.argsort(rows[0][:, 3])
+    groups = np.array_split(order, layers)
+    t = (steps - steps[0]) * dt
+    surf = np.array([[r[g, 6].mean() for r in rows] for g in groups])
+    centre = np.array([[r[g, 7].mean() for r in rows] for g in groups])
+    return t, surf, centre, [rows[0][g, 3].mean() for g in groups]
 
 
 def read_energy(cfd):
@@ -168,6 +194,20 @@ def main():
     axs[-1, 0].set_xlabel("time (s)")
     fig.tight_layout()
     fig.savefig(os.path.join(CASE, "figures", "fig_outlet.png"), dpi=110)
+
+    fig, axs = plt.subplots(len(mechs), 1, figsize=(7, 2.6 * len(mechs) + 0.6), squeeze=False, sharex=True)
+    for ax, m in zip(axs[:, 0], mechs):
+        t, surf, centre, z = layer_temperatures(runs[m], p["dt"])
+        for k in range(len(z)):
+            line, = ax.plot(t, surf[k] - 273.15, label="z = %.0f mm surface" % (1e3 * z[k]))
+            ax.plot(t, centre[k] - 273.15, "--", color=line.get_color(), label="centre")
+        ax.plot(t, np.interp(t, [0, p["t_ramp"]], [p["T_start"], p["T_end"]]) - 273.15, "k:", lw=1, label="inlet gas")
+        ax.set_ylabel("T (C)")
+        ax.set_title("%s: particle temperatures, mean of each third of the bed by height" % m, fontsize=9)
+        ax.legend(fontsize=6, ncol=2, loc="lower right")
+    axs[-1, 0].set_xlabel("time (s)")
+    fig.tight_layout()
+    fig.savefig(os.path.join(CASE, "figures", "fig_temperatures.png"), dpi=110)
 
 
 if __name__ == "__main__":
