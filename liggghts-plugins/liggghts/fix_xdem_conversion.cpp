@@ -92,13 +92,6 @@ FixXdemConversion::FixXdemConversion(LAMMPS* lmp, int narg, char** arg)
   beta_ = {"mass_transfer_coefficient", sur.mass_transfer};
   if (rad_.spec.given && !(case_.material.emissivity > 0.0))
     error->warning(FLERR, "fix xdem/conversion: radiation given but emissivity is 0: no radiative exchange");
-  // Heat that arrives through heatFlux (fix xdem/couple, contact fixes) is not in this fix's
-  // own Biot number: with no convection of its own, `lumped auto` would lump every particle.
-  if (couple_heatflux_ && case_.settings.lumped == xdem::LumpedMode::automatic && sur.alpha.given &&
-      !sur.alpha.variable_valued() && sur.alpha.value == 0.0 && !sur.use_velocity && comm->me == 0)
-    error->warning(FLERR, "fix xdem/conversion: heat_transfer_coefficient 0 with lumped auto: this fix's own Biot "
-                          "number is 0, so its particles are lumped (isothermal) however strongly heatFlux (e.g. fix "
-                          "xdem/couple heat_transfer) heats them; set 'lumped never' to resolve their profiles");
   if (!h5_file_.empty() && !xdem::h5_available())
     error->fix_error(FLERR, this, "h5_file: this build has no HDF5 (install libhdf5-dev, rebuild)");
   if (!h5_file_.empty() && !h5_every_) h5_every_ = 1000;
@@ -245,6 +238,18 @@ void FixXdemConversion::init() {
   // surface temperature of its own atoms every step (end_of_step), so atoms outside its
   // group keep their stock lumped heat equation and their energy stays in the books.
   for (Load* l : {&gas_T_, &alpha_, &rad_, &beta_, &gas_u_[0], &gas_u_[1], &gas_u_[2]}) resolve_load(*l);
+  // Heat that arrives through heatFlux from other fixes (contact conduction) is not in this
+  // fix's Biot number: without convection of its own (and no fix xdem/couple heat_transfer,
+  // whose alpha replaces it), `lumped auto` would lump every particle.
+  const xdem::Surroundings& sur = case_.surroundings;
+  if (couple_heatflux_ && case_.settings.lumped == xdem::LumpedMode::automatic && sur.alpha.given &&
+      !sur.alpha.variable_valued() && sur.alpha.value == 0.0 && !sur.use_velocity &&
+      !modify->find_fix_style_strict("xdem/couple", 0) && comm->me == 0 && !warned_lumped_) {
+    error->warning(FLERR, "fix xdem/conversion: heat_transfer_coefficient 0 with lumped auto: this fix's own Biot "
+                          "number is 0, so its particles are lumped (isothermal) however strongly heatFlux heats them; "
+                          "set 'lumped never' to resolve their profiles");
+    warned_lumped_ = true;
+  }
   if (!h5_file_.empty()) {
     const int g = h5_group_.empty() ? igroup : group->find(h5_group_.c_str());
     if (g < 0) error->fix_error(FLERR, this, ("h5_group: no group '" + h5_group_ + "'").c_str());
@@ -358,6 +363,15 @@ void FixXdemConversion::thermal_update(double interval) {
   w_lumped_.assign(nlocal, 0);
   w_sub_.assign(nlocal, 0);
   std::vector<double> rad(nlocal);
+  // The coupled gas ambient replaces the keywords' for the particles that have one.
+  w_held_.assign(nlocal, 0.0);
+  w_pressure_.assign(nlocal, converting_ ? solver_->conversion().pressure : 0.0);
+  w_fractions_.assign(std::size_t(nlocal) * ngas_, 0.0);
+  if (converting_)
+    for (int i = 0; i < nlocal; ++i)
+      for (int g = 0; g < ngas_ && g < int(solver_->conversion().ambient_fractions.size()); ++g)
+        w_fractions_[std::size_t(i) * ngas_ + g] = solver_->conversion().ambient_fractions[g];
+  bool coupled = false;
   for (int i = 0; i < nlocal; ++i) {
     if (!(mask[i] & groupbit)) continue;
     w_active_[i] = 1;
@@ -369,10 +383,25 @@ void FixXdemConversion::thermal_update(double interval) {
       const double du[3] = {w_ux_[i] - v[i][0], w_uy_[i] - v[i][1], w_uz_[i] - v[i][2]};
       speed = std::sqrt(du[0] * du[0] + du[1] * du[1] + du[2] * du[2]);
     }
+    const double* amb = &rows_[i][col_ambient()];
+    if (amb[AMB_SET] > 0.5) w_gasT_[i] = amb[AMB_TG];  // the coupled gas (set_gas_ambient)
     const xdem::Film film = case_.film(*solver_, radius[i], w_gasT_[i], w_alpha_[i], speed, w_G_[i], w_beta_[i]);
     w_alpha_[i] = film.alpha;
     w_G_[i] = film.G;
     w_beta_[i] = film.beta;
+    if (amb[AMB_SET] > 0.5) {
+      // Its convective heat comes through heatFlux: its alpha counts in the Biot number only.
+      w_alpha_[i] = 0.0;
+      w_held_[i] = amb[AMB_ALPHA];
+      if (amb[AMB_BETA] >= 0.0) w_beta_[i] = amb[AMB_BETA];
+      else if (!case_.film_mass_transfer()) w_beta_[i] = solver_->default_mass_transfer(radius[i], w_gasT_[i]);
+      if (amb[AMB_P] > 0.0) w_pressure_[i] = amb[AMB_P];
+      if (amb[AMB_HASY] > 0.5)
+        for (int g = 0; g < ngas_; ++g) w_fractions_[std::size_t(i) * ngas_ + g] = amb[AMB_Y + g];
+      coupled = true;
+    } else if (npore_ && !case_.film_mass_transfer()) {
+      w_beta_[i] = solver_->default_mass_transfer(radius[i], w_gasT_[i]);
+    }
     if (interval > 0.0) {
       // Energy received from other fixes since the last update, applied as constant power.
       w_psurf_[i] = rows_[i][col_esurf()] / interval;
@@ -393,6 +422,10 @@ void FixXdemConversion::thermal_update(double interval) {
   loads.incident_radiation = w_G_.data();
   loads.surface_power = w_psurf_.data();
   loads.volume_power = w_pvol_.data();
+  if (coupled) {
+    loads.held_alpha = w_held_.data();
+    if (converting_) loads.pressure = w_pressure_.data();
+  }
   std::vector<double> c_gas, c_h, c_q, c_m, c_r, c_held;
   std::vector<int> c_pore;
   xdem::ConversionExchange cx;
@@ -418,7 +451,8 @@ void FixXdemConversion::thermal_update(double interval) {
       st.pore_stride = width();
       c_held.assign(nlocal, 0.0);
       cx.pore_gas_mass = c_held.data();
-      if (case_.film_mass_transfer()) loads.mass_transfer = w_beta_.data();
+      if (case_.film_mass_transfer() || coupled) loads.mass_transfer = w_beta_.data();
+      if (coupled) loads.ambient_fractions = w_fractions_.data();
     }
   }
   xdem::ThermalExchange ex;
@@ -705,6 +739,22 @@ void FixXdemConversion::take_release(int i, double* mass, double& enthalpy) {
   }
   enthalpy = u[ngas_];
   u[ngas_] = 0.0;
+}
+
+void FixXdemConversion::set_gas_ambient(int i, double T, double alpha, double beta, double pressure,
+                                        const double* fractions) {
+  double* a = &rows_[i][col_ambient()];
+  a[AMB_SET] = 1.0;
+  a[AMB_TG] = T;
+  a[AMB_ALPHA] = alpha;
+  a[AMB_BETA] = beta;
+  a[AMB_P] = pressure;
+  a[AMB_HASY] = fractions ? 1.0 : 0.0;
+  for (int g = 0; g < ngas_; ++g) a[AMB_Y + g] = fractions ? fractions[g] : 0.0;
+}
+
+void FixXdemConversion::clear_gas_ambient(int i) {
+  for (int k = 0; k < AMB_Y + ngas_; ++k) rows_[i][col_ambient() + k] = 0.0;
 }
 
 double FixXdemConversion::memory_usage() { return double(atom->nmax) * width() * sizeof(double); }

@@ -55,6 +55,16 @@ class FixXdemConversion : public FixPerAtomRows {
   bool converting() const { return converting_; }
   std::vector<std::string> gas_names() const;
   void take_release(int i, double* mass, double& enthalpy);
+  // The gas around local atom i from a CFD coupling (fix xdem/couple), used at this fix's
+  // updates instead of its own gas keywords until cleared: T_g (K); alpha (W/(m2 K)), whose
+  // heat arrives through heatFlux, so here it replaces heat_transfer_coefficient in the Biot
+  // number only (the fix's own convection is 0); beta0 (m/s, < 0: the fix's own); pressure
+  // (Pa, 0: pore_pressure); fractions: mass fractions of the mechanism's gases (nullptr:
+  // ambient_mass_fraction).  Stored in the atom's row (migrates and restarts).
+  void set_gas_ambient(int i, double T, double alpha, double beta, double pressure, const double* fractions);
+  void clear_gas_ambient(int i);
+  // Molecular diffusivity of the pore gas at T (m^2/s; the Sherwood number of the film).
+  double pore_diffusivity(double T) const { return solver_->pore_diffusivity(T); }
 
  private:
   // A load of the case (constant or variable) as evaluated here: equal- or atom-style v_name.
@@ -91,7 +101,10 @@ class FixXdemConversion : public FixPerAtomRows {
   int col_seen() const { return col_esurf() + 3 + (converting_ ? cells_ * ncond_ + 1 + cells_ * npore_ : 0); }
   // Released gas not yet taken by a coupling: ngas masses (kg) and their enthalpy (J).
   int col_unsent() const { return col_seen() + 2; }
-  int width() const { return col_unsent() + (converting_ ? ngas_ + 1 : 0); }
+  // The coupled gas ambient (set_gas_ambient): set flag, T_g, alpha, beta0, pressure, fractions flag, fractions.
+  enum { AMB_SET, AMB_TG, AMB_ALPHA, AMB_BETA, AMB_P, AMB_HASY, AMB_Y };
+  int col_ambient() const { return col_unsent() + (converting_ ? ngas_ + 1 : 0); }
+  int width() const { return col_ambient() + AMB_Y + ngas_; }
 
   int cells_;
   int every_;
@@ -102,6 +115,7 @@ class FixXdemConversion : public FixPerAtomRows {
   Load gas_T_, alpha_, rad_, beta_;  // rad_: radiation_temperature or incident_radiation
   Load gas_u_[3];
   bool couple_heatflux_;
+  bool warned_lumped_ = false;
 
   class FixPropertyAtom* fix_temp_;
   class FixPropertyAtom* fix_heatflux_;
@@ -143,6 +157,7 @@ class FixXdemConversion : public FixPerAtomRows {
 
   // Scratch per update, indexed by local atom.
   std::vector<double> w_gasT_, w_alpha_, w_beta_, w_G_, w_psurf_, w_pvol_, w_density_, w_ux_, w_uy_, w_uz_;
+  std::vector<double> w_held_, w_pressure_, w_fractions_;  // coupled gas ambient (set_gas_ambient)
   std::vector<double> w_qc_, w_qr_, w_qs_, w_qv_, w_ts_, w_bi_;
   std::vector<int> w_lumped_, w_sub_;
   std::vector<char> w_active_;

@@ -71,6 +71,7 @@ FixXdemCouple::FixXdemCouple(LAMMPS* lmp, int narg, char** arg)
       fix_temp_(nullptr),
       fix_heatflux_(nullptr),
       species_(false),
+      reference_pressure_(101325.0),
       momentum_fp_(nullptr),
       origin_step_(-1),
       last_coupled_step_(-1),
@@ -107,6 +108,7 @@ FixXdemCouple::FixXdemCouple(LAMMPS* lmp, int narg, char** arg)
   keys.add("heat_transfer_coefficient", K::number, "W/(m2 K)").at_least(0.0).at_most(1e12).need("heat_transfer");
   keys.add("species", K::yes_no).preset(0);
   keys.add("species_name", K::text).repeat().need("species");
+  keys.add("reference_pressure", K::number, "Pa").at_least(0.0).at_most(1e9).preset(101325).need("species");
   try {
     std::size_t pos = 0;
     const xdem::KeyValues kv = keys.read(keys.split(std::vector<std::string>(arg + 3, arg + narg), pos));
@@ -127,6 +129,7 @@ FixXdemCouple::FixXdemCouple(LAMMPS* lmp, int narg, char** arg)
       heat_ = Heat::Correlation;
     if (kv.has("heat_transfer_coefficient")) heat_alpha_ = kv.number("heat_transfer_coefficient");
     species_ = kv.flag("species");
+    reference_pressure_ = kv.number("reference_pressure");
     for (const std::string& w : kv.words("species_name")) {
       const std::size_t c = w.find(':');
       if (c == 0 || c == std::string::npos || c + 1 == w.size() || w.find(':', c + 1) != std::string::npos)
@@ -290,6 +293,14 @@ void FixXdemCouple::connect() {
   }
   dt_ = update->dt;
   if (!continued_) origin_step_ = update->ntimestep;
+  ambient_column_.clear();
+  for (const std::string& g : gas_names_) {  // each mechanism gas's column of the CFD composition
+    const std::vector<std::string>& cfd = endpoint_->cfd_species();
+    const auto it = std::find(cfd.begin(), cfd.end(), g);
+    const int c = it == cfd.end() ? -1 : int(it - cfd.begin());
+    // Two mechanism gases released as one CFD species: the first one holds its fraction.
+    ambient_column_.push_back(std::find(ambient_column_.begin(), ambient_column_.end(), c) == ambient_column_.end() ? c : -1);
+  }
   if (comm->me == 0) {
     char buf[512];
     snprintf(buf, sizeof buf,
@@ -454,6 +465,9 @@ void FixXdemCouple::couple() {
   const int oTg = cpl::layout_offset(sl, "Tg", 1), oKap = cpl::layout_offset(sl, "kappa", 1);
   const int oCp = cpl::layout_offset(sl, "cp", 1);
   const int oPg = cpl::layout_offset(sl, "pg", 1);
+  const int ny = int(endpoint_->cfd_species().size());
+  const int oY = oPg >= 0 && ny ? cpl::layout_offset(sl, "Y", ny) : -1;
+  std::vector<double> accY(oY >= 0 ? size_t(nlocal) * ny : 0, 0.0);  // Sum w Y over the CFD ranks
 
   // Sums over the CFD ranks of their weighted partial values, per atom.
   enum { A_W, A_EPS, A_UX, A_UY, A_UZ, A_RHO, A_MU, A_FOUND, A_EPSAT, A_UAX, A_UAY, A_UAZ, A_KAP, A_CP, A_TG, A_PG, NA };
@@ -473,6 +487,7 @@ void FixXdemCouple::couple() {
         a[A_TG] += s[oTg];
       }
       if (oPg >= 0) a[A_PG] += s[oPg];
+      for (int c = 0; oY >= 0 && c < ny; ++c) accY[size_t(sent[r][k]) * ny + c] += s[oY + c];
       if (s[oF] > 0.5 && a[A_FOUND] < 0.5) {  // centre values from the lowest CFD rank that holds the centre
         a[A_FOUND] = 1.0;
         a[A_EPSAT] = s[oEa];
@@ -495,6 +510,7 @@ void FixXdemCouple::couple() {
       for (int k = 0; k < C_SEEN; ++k) st[k] = 0.0;
       st[C_Q] = st[C_ALPHA] = st[C_TG] = st[C_PG] = 0.0;
       st[C_EPS] = 1.0;
+      if (conversion_ && (mask[i] & group->bitmask[conversion_->igroup])) conversion_->clear_gas_ambient(i);
       continue;
     }
     const double W = a[A_W];
@@ -554,12 +570,12 @@ void FixXdemCouple::couple() {
       const double* a = &acc[size_t(i) * NA];
       const double W = a[A_W];
       double alpha = heat_alpha_;
+      xdem::GasProperties gas;
+      gas.conductivity = a[A_KAP] / W;
+      gas.viscosity = mm[q];
+      gas.density = rr[q];
+      gas.prandtl = mm[q] * (a[A_CP] / W) / gas.conductivity;
       if (heat_ == Heat::Correlation) {
-        xdem::GasProperties gas;
-        gas.conductivity = a[A_KAP] / W;
-        gas.viscosity = mm[q];
-        gas.density = rr[q];
-        gas.prandtl = mm[q] * (a[A_CP] / W) / gas.conductivity;
         if (!(gas.conductivity > 0.0))
           coupling_failed((std::string("heat_transfer ") + xdem::gas_heat_transfer_name(heat_law_) +
                           " needs a gas conductivity kappa > 0 in xdemFoam").c_str());
@@ -581,6 +597,11 @@ void FixXdemCouple::couple() {
       rows_[i][C_ALPHA] = alpha;
       rows_[i][C_TG] = a[A_TG] / W;
       if (oPg >= 0) rows_[i][C_PG] = a[A_PG] / W;
+      if (conversion_ && (mask[i] & group->bitmask[conversion_->igroup])) {
+        for (int c = 0; oY >= 0 && c < ny; ++c) accY[size_t(i) * ny + c] /= W;
+        hand_over_ambient(i, dd[q], ee[q], ss[q], gas, alpha, rows_[i][C_TG], rows_[i][C_PG],
+                          oY >= 0 ? &accY[size_t(i) * ny] : nullptr);
+      }
     }
 
   // Released gas since the last coupling step (conversion fix), as rates over the coming
@@ -710,6 +731,29 @@ void FixXdemCouple::couple() {
     MPI_Allreduce(&particle_steps_, &ps, 1, MPI_LONG_LONG, MPI_SUM, world);
     results_[V_BYTES] = ps ? gb / double(ps) : 0.0;
   }
+}
+
+void FixXdemCouple::hand_over_ambient(int i, double d, double eps, double slip, const xdem::GasProperties& gas,
+                                      double alpha, double Tg, double pg, const double* Y) {
+  // The gas at the particle becomes the conversion fix's ambient: T_g, alpha (its heat is Q),
+  // beta0 from the same correlation by the heat and mass transfer analogy (not with a
+  // constant alpha), and with species the absolute pressure and the mechanism gases' fractions.
+  const double beta = heat_ == Heat::Correlation && conversion_->converting()
+                          ? xdem::gas_mass_transfer_coefficient(heat_law_, d, eps, slip, gas,
+                                                                conversion_->pore_diffusivity(Tg))
+                          : -1.0;
+  // Y: the cells' weighted mass fractions; not clipped on the CFD side, so a round-off
+  // below 0 (or above 1) is clipped here.
+  std::vector<double> y;
+  if (Y)
+    for (int c : ambient_column_) y.push_back(c < 0 ? 0.0 : std::min(1.0, std::max(0.0, Y[c])));
+  const double p = species_ ? reference_pressure_ + pg : 0.0;
+  if (species_ && !(p > 0.0))
+    coupling_failed(("the absolute gas pressure at particle " + std::to_string(long(atom->tag[i])) + " is " +
+                     std::to_string(p) + " Pa (reference_pressure " + std::to_string(reference_pressure_) +
+                     " Pa + xdemFoam's p " + std::to_string(pg) + " Pa); it must be > 0: set reference_pressure "
+                     "to the thermodynamic pressure of the CFD case (0 if its p is absolute)").c_str());
+  conversion_->set_gas_ambient(i, Tg, alpha, beta, p, Y ? y.data() : nullptr);
 }
 
 void FixXdemCouple::set_arrays(int i) {

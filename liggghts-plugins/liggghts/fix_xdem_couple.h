@@ -75,6 +75,12 @@ class FixXdemCouple : public FixPerAtomRows {
   bool species_;
   std::vector<std::string> gas_names_;                               // as sent: CFD names
   std::vector<std::pair<std::string, std::string>> species_names_;   // species_name MECH:CFD
+  // The gas ambient handed to fix xdem/conversion: absolute pressure = reference_pressure +
+  // xdemFoam's (gauge) p; the SAMPLE Y column of each mechanism gas (-1: none).
+  double reference_pressure_;
+  std::vector<int> ambient_column_;
+  void hand_over_ambient(int i, double diameter, double eps, double slip, const xdem::GasProperties& gas,
+                         double alpha, double Tg, double pg, const double* Y);
   std::string momentum_file_;
   FILE* momentum_fp_;
 

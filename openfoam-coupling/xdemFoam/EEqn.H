@@ -6,6 +6,8 @@
     volScalarField& he = thermo.he();
     // alpha_h, plus alphat = mut/Prt of the turbulence model (its Prt, default 0.85)
     epsAlpha = voidage*(turbulence.valid() ? turbulence->alphaEff() : thermo.alphahe());
+    // Before the matrix: its wall conditions (kappaMethod lookup) read it in updateCoeffs.
+    epsKappa = epsAlpha*thermo.Cp();
     fvScalarMatrix EEqn
     (
         fvm::ddt(voidage, rho, he) + fvm::div(phi, he)

@@ -92,6 +92,14 @@ int main(int argc, char *argv[])
         IOobject("epsAlpha", runTime.timeName(), mesh, IOobject::NO_READ, IOobject::NO_WRITE),
         mesh, dimensionedScalar("epsAlpha", dimDynamicViscosity, 0.0)
     );
+    // eps kappa (W/(m K)), the conductivity of the energy equation's flux for grad T:
+    // stock temperature walls (externalWallHeatFluxTemperature, ...) take it with
+    // 'kappaMethod lookup; kappa epsKappa;', so their heat is the flux the gas receives.
+    volScalarField epsKappa
+    (
+        IOobject("epsKappa", runTime.timeName(), mesh, IOobject::NO_READ, IOobject::NO_WRITE),
+        mesh, dimensionedScalar("epsKappa", dimPower/dimLength/dimTemperature, 0.0)
+    );
     volScalarField epsRhoD
     (
         IOobject("epsRhoD", runTime.timeName(), mesh, IOobject::NO_READ, IOobject::NO_WRITE),

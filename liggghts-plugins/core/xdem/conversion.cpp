@@ -215,15 +215,34 @@ double ThermalSolver::setup_converting(std::size_t k, const ParticleState& state
     if (!(P[i] >= 0.0) || !std::isfinite(P[i]))
       throw std::runtime_error("negative or non-finite pore gas density " + fmt(P[i]) + " kg/m3");
   p.pore = P;
+  p.pressure = loads.pressure ? loads.pressure[k] : conversion_.pressure;
+  if (!(p.pressure > 0.0) || !std::isfinite(p.pressure))
+    throw std::runtime_error("invalid ambient pressure " + fmt(p.pressure) + " Pa (must be > 0)");
   if (npc) {
-    p.beta0 = loads.mass_transfer ? loads.mass_transfer[k] : pore_diffusivity(std::max(p.Tg, 1.0)) / p.R;
+    p.beta0 = loads.mass_transfer ? loads.mass_transfer[k] : default_mass_transfer(p.R, p.Tg);
     if (!(p.beta0 >= 0.0) || !std::isfinite(p.beta0))
       throw std::runtime_error("invalid mass transfer coefficient " + fmt(p.beta0) + " m/s");
+    p.ambient = pore_ambient_.data();
+    p.ambient_molar = pore_ambient_molar_;
+    if (loads.ambient_fractions) {  // this particle's own ambient gas
+      const double* y = loads.ambient_fractions + k * std::size_t(ng);
+      double sum = 0.0;
+      for (int g = 0; g < ng; ++g) {
+        if (!(y[g] >= 0.0 && y[g] <= 1.0))
+          throw std::runtime_error("invalid ambient mass fraction " + fmt(y[g]) + " of gas '" +
+                                   mechanism_.species()[mechanism_.gases()[g]].name + "' (must be in [0, 1])");
+        sum += y[g];
+      }
+      if (sum > 1.0 + 1e-9) throw std::runtime_error("ambient mass fractions sum to " + fmt(sum) + " > 1");
+      w.ambient.resize(npc);
+      p.ambient_molar = ambient_components(y, ng, w.ambient.data());
+      p.ambient = w.ambient.data();
+    }
   }
   p.alpha = corrected_alpha(cv);
 
   double Ts0 = surface_temperature(T, Y, p.R, p.Tg, p.alpha, p.G, p.Psurf);
-  const double a_eff = p.alpha + 4.0 * material_.emissivity * kStefanBoltzmann * Ts0 * Ts0 * Ts0;
+  const double a_eff = p.alpha + p.alpha_held + 4.0 * material_.emissivity * kStefanBoltzmann * Ts0 * Ts0 * Ts0;
   const double Bi = a_eff * p.R / mixture_conductivity(Y + (N - 1) * ns, Ts0);
   // The Biot criterion is thermal; the resolved pore gas is lumped with it only where its
   // internal gradients do not matter: pore Damkohler number (Thiele modulus squared) of the

@@ -48,8 +48,8 @@ void ThermalSolver::pore_gas(Particle& p, double* T, double* Y, double h, Work& 
       model.viscosity = conversion_.gas_viscosity;
       model.forchheimer = conversion_.forchheimer;
       pc = solve_pore_flow(int(geometry_), p.R, p.nc, S.data(), T, eps.data(), M.data(), nullptr, 0.0,
-                           conversion_.pressure, model).p;
-      w.overpressure = std::max(w.overpressure, pc[0] - conversion_.pressure);
+                           p.pressure, model).p;
+      w.overpressure = std::max(w.overpressure, pc[0] - p.pressure);
     }
   }
   for (int c = 0; c < p.nc; ++c) {
@@ -63,7 +63,7 @@ void ThermalSolver::pore_gas(Particle& p, double* T, double* Y, double h, Work& 
     const double* y = Y + c * ns;
     const double eps = porosity(y);
     if (!(eps > 0.0)) continue;
-    const double rho_g = (pc.empty() ? conversion_.pressure : pc[c]) * (Mtot / moles) / (kGasConstant * T[c]);
+    const double rho_g = (pc.empty() ? p.pressure : pc[c]) * (Mtot / moles) / (kGasConstant * T[c]);
     const double tau = eps * rho_g * w.vol[c] * h / Mtot;
     double de = 0.0, dg = 0.0;
     for (const auto& r : rx) {
@@ -92,31 +92,41 @@ double ThermalSolver::pore_diffusivity(double T) const {
   return conversion_.diffusivity * std::pow(T / 293.15, 1.75);
 }
 
-void ThermalSolver::setup_pore_ambient() {
-  // Ambient mass fractions of the pore components (mechanism gases as set, carrier the
-  // rest) and their mixture molar mass: fixed for the solver's life.
-  const int ng = ngas();
-  pore_ambient_.assign(ng + 1, 0.0);
-  double sum = 0.0, inv = 0.0;
-  for (int g = 0; g < ng && g < int(conversion_.ambient_fractions.size()); ++g)
-    sum += (pore_ambient_[g] = conversion_.ambient_fractions[g]);
-  pore_ambient_[ng] = std::max(0.0, 1.0 - sum);
-  for (int i = 0; i <= ng; ++i)
-    inv += pore_ambient_[i] / (i < ng ? mechanism_.species()[mechanism_.gases()[i]].molar_mass : conversion_.ambient_molar_mass);
-  pore_ambient_molar_ = 1.0 / inv;
+double ThermalSolver::default_mass_transfer(double R, double gas_T) const {
+  return pore_diffusivity(std::max(gas_T, 1.0)) / R;
 }
 
-void ThermalSolver::ambient_pore_gas(const double* T, const double* Y, int cells, double* P) const {
+double ThermalSolver::ambient_components(const double* fractions, int n, double* Y) const {
+  const int ng = ngas();
+  double sum = 0.0, inv = 0.0;
+  for (int g = 0; g < ng; ++g) sum += (Y[g] = fractions && g < n ? fractions[g] : 0.0);
+  Y[ng] = std::max(0.0, 1.0 - sum);
+  for (int i = 0; i <= ng; ++i)
+    inv += Y[i] / (i < ng ? mechanism_.species()[mechanism_.gases()[i]].molar_mass : conversion_.ambient_molar_mass);
+  return 1.0 / inv;
+}
+
+void ThermalSolver::setup_pore_ambient() {
+  // The settings' ambient (fixed for the solver's life): new particles' pores, and every
+  // particle without its own ambient (ThermalLoads::ambient_fractions).
+  pore_ambient_.assign(ngas() + 1, 0.0);
+  pore_ambient_molar_ = ambient_components(conversion_.ambient_fractions.data(),
+                                           int(conversion_.ambient_fractions.size()), pore_ambient_.data());
+}
+
+void ThermalSolver::ambient_pore_gas(const double* T, const double* Y, int cells, double* P, const double* Yinf,
+                                     double Minf, double pressure) const {
   const int npc = pore_components(), ns = ncondensed();
   for (int c = 0; c < cells; ++c) {
     const double eps = std::max(porosity(Y + c * ns), kMinPorosity);
-    const double rho = conversion_.pressure * pore_ambient_molar_ / (kGasConstant * T[c]);
-    for (int i = 0; i < npc; ++i) P[c * npc + i] = eps * rho * pore_ambient_[i];
+    const double rho = pressure * Minf / (kGasConstant * T[c]);
+    for (int i = 0; i < npc; ++i) P[c * npc + i] = eps * rho * Yinf[i];
   }
 }
 
 void ThermalSolver::initial_pore_gas(const double* T, const double* Y, double* P) const {
-  if (pore_components()) ambient_pore_gas(T, Y, settings_.cells, P);
+  if (pore_components())
+    ambient_pore_gas(T, Y, settings_.cells, P, pore_ambient_.data(), pore_ambient_molar_, conversion_.pressure);
 }
 
 double ThermalSolver::pore_gas_mass(const double* P, double R, int gas) const {
@@ -157,7 +167,7 @@ double ThermalSolver::pore_damkohler(const double* T, const double* Y, double R,
 bool ThermalSolver::skip_pore_transport(const Particle& p, const double* T, const double* Y, double* P, Work& w,
                                        Tally& tally) const {
   const int ng = ngas(), npc = ng + 1, nc = p.nc;
-  const std::vector<double>& Yinf = pore_ambient_;
+  const double* Yinf = p.ambient;
   double produced = 0.0, held = 0.0;
   for (int i = 0; i < nc * ng; ++i) produced += w.step_gas[i];
   for (int c = 0; c < nc; ++c)
@@ -177,7 +187,7 @@ bool ThermalSolver::skip_pore_transport(const Particle& p, const double* T, cons
     if (dev <= conversion_.pore_skip) {
       for (int c = 0; c < nc; ++c)
         for (int g = 0; g < ng; ++g) (*tally.gas)[g] += P[c * npc + g] * w.vol[c] + w.step_gas[c * ng + g];
-      ambient_pore_gas(T, Y, nc, P);
+      ambient_pore_gas(T, Y, nc, P, p.ambient, p.ambient_molar, p.pressure);
       for (int c = 0; c < nc; ++c)
         for (int g = 0; g < ng; ++g) (*tally.gas)[g] -= P[c * npc + g] * w.vol[c];
       return true;
@@ -195,7 +205,7 @@ void ThermalSolver::pore_transport(Particle& p, double* T, double* Y, double* P,
   const auto& gases = mechanism_.gases();
   const int ng = ngas(), npc = ng + 1, nc = p.nc, ns = p.ns, n = int(geometry_);
   const double factor = volume(1.0) / shell_volume(n, 0.0, 1.0);  // 4 pi, 2 pi or 1
-  const std::vector<double>& Yinf = pore_ambient_;
+  const double* Yinf = p.ambient;
   auto molar = [&](int i) { return i < ng ? sp[gases[i]].molar_mass : conversion_.ambient_molar_mass; };
   if (skip_pore_transport(p, T, Y, P, w, tally)) return;
   tally.pore = true;
@@ -207,9 +217,9 @@ void ThermalSolver::pore_transport(Particle& p, double* T, double* Y, double* P,
       tot += P[c * npc + i];
       mol += P[c * npc + i] / molar(i);
     }
-    M[c] = tot > 0.0 ? tot / mol : pore_ambient_molar_;  // lagged mixture molar mass
+    M[c] = tot > 0.0 ? tot / mol : p.ambient_molar;  // lagged mixture molar mass
     stor[c] = tot;
-    pg[c] = tot > 0.0 ? tot / eps[c] * kGasConstant * T[c] / M[c] : conversion_.pressure;  // Newton start
+    pg[c] = tot > 0.0 ? tot / eps[c] * kGasConstant * T[c] / M[c] : p.pressure;  // Newton start
     for (int g = 0; g < ng; ++g) {
       src[c * npc + g] = w.step_gas[c * ng + g] / (w.vol[c] * h);
       S[c] += src[c * npc + g];
@@ -294,8 +304,8 @@ void ThermalSolver::pore_transport(Particle& p, double* T, double* Y, double* P,
       std::copy(P0.begin(), P0.end(), P);
     }
     flow = solve_pore_flow(n, p.R, nc, S.data(), T, eps.data(), M.data(), transient ? stor.data() : nullptr, hs,
-                           conversion_.pressure, model, pg.data());
-    res = transport_pore_species(n, p.R, nc, npc, P, src.data(), eps.data(), flow, D.data(), p.beta0, Yinf.data(), hs,
+                           p.pressure, model, pg.data());
+    res = transport_pore_species(n, p.R, nc, npc, P, src.data(), eps.data(), flow, D.data(), p.beta0, Yinf, hs,
                                  prx);
     if (!het) break;
     double change = 0.0;
@@ -308,7 +318,7 @@ void ThermalSolver::pore_transport(Particle& p, double* T, double* Y, double* P,
         }
     if (change < 1e-10) break;
   }
-  for (int c = 0; c < nc; ++c) w.overpressure = std::max(w.overpressure, flow.p[c] - conversion_.pressure);
+  for (int c = 0; c < nc; ++c) w.overpressure = std::max(w.overpressure, flow.p[c] - p.pressure);
   for (int g = 0; g < ng; ++g) (*tally.gas)[g] += res.released[g] * factor * per;
   if (!transient)
     for (int c = 0; c < nc; ++c)

@@ -476,14 +476,16 @@ ThermalSolver::Particle ThermalSolver::particle_view(std::size_t k, const Partic
   p.G = get(loads.incident_radiation, k);
   p.Psurf = get(loads.surface_power, k);
   p.Pvol = get(loads.volume_power, k);
+  p.alpha_held = get(loads.held_alpha, k);
   p.area = area(p.R);
   p.vtot = volume(p.R);
   p.linear = linear;
   if (!(p.R > 0.0) || !std::isfinite(p.R))
     throw std::runtime_error("particle with non-positive radius (radius " + fmt(p.R) + " m)");
-  if (p.alpha < 0.0 || p.G < 0.0 || !std::isfinite(p.alpha + p.G + p.Tg + p.Psurf + p.Pvol))
-    throw std::runtime_error("invalid surface loads (alpha " + fmt(p.alpha) + ", incident radiation " +
-                             fmt(p.G) + ", gas temperature " + fmt(p.Tg) + ")");
+  if (p.alpha < 0.0 || p.G < 0.0 || p.alpha_held < 0.0 ||
+      !std::isfinite(p.alpha + p.alpha_held + p.G + p.Tg + p.Psurf + p.Pvol))
+    throw std::runtime_error("invalid surface loads (alpha " + fmt(p.alpha) + ", held alpha " + fmt(p.alpha_held) +
+                             ", incident radiation " + fmt(p.G) + ", gas temperature " + fmt(p.Tg) + ")");
   return p;
 }
 
@@ -524,7 +526,7 @@ void ThermalSolver::advance_inert(std::size_t k, double interval, const Particle
 
   // Lumped or resolved, decided on the current state (Bi with radiation linearised).
   double Ts0 = surface_temperature(T, p.R, p.rho, p.Tg, p.alpha, p.G, p.Psurf);
-  const double Bi = biot(Ts0, p.R, p.alpha);
+  const double Bi = biot(Ts0, p.R, p.alpha + p.alpha_held);
   p.lumped = settings_.lumped == LumpedMode::always ||
              (settings_.lumped == LumpedMode::automatic && Bi < settings_.biot_lumped);
   p.nc = p.lumped ? 1 : N;

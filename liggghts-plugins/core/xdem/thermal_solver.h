@@ -107,6 +107,12 @@ struct ThermalLoads {
   const double* surface_power = nullptr;       // W into the surface (contact conduction, ...)
   const double* volume_power = nullptr;        // W spread uniformly over the volume
   const double* mass_transfer = nullptr;       // m/s, beta0 of eq. 13 (resolved pore gas); nullptr: Sh = 2, beta0 = D(T_inf)/R
+  // The film of a gas whose convective heat arrives in surface_power (a CFD gas side computes
+  // it, fix xdem/couple): W/(m^2 K), counted in the Biot number only (not applied again).
+  const double* held_alpha = nullptr;
+  // Ambient gas of converting particles, per particle (nullptr: the ConversionSettings' constants):
+  const double* pressure = nullptr;            // Pa, pressure around the particle (pore pressure at the surface)
+  const double* ambient_fractions = nullptr;   // ngas() per particle: mass fractions of the mechanism gases (resolved pore gas)
 };
 
 // Outputs of converting particles (nullptr = not wanted).
@@ -211,6 +217,8 @@ class ThermalSolver {
   void initial_pore_gas(const double* T, const double* rho, double* pore) const;
   double pore_gas_mass(const double* pore, double R, int gas = -1) const;  // gas = -1: all mechanism gases
   double pore_diffusivity(double T) const;
+  // beta0 of the film without a given coefficient: Sh = 2, D(T_inf) / R.
+  double default_mass_transfer(double R, double gas_T) const;
   // Pore Damkohler number (Thiele modulus squared) of the fastest pore reaction (lumping criterion).
   double pore_damkohler(const double* T, const double* rho, double R, double T_hot) const;
   const ConversionSettings& conversion() const { return conversion_; }
@@ -306,10 +314,15 @@ class ThermalSolver {
   bool constant_cp_ = false; // all condensed species have constant c_p
   Mechanism mechanism_;
   ConversionSettings conversion_;
-  std::vector<double> pore_ambient_;    // resolved pore gas: ambient mass fractions (gases, carrier)
+  std::vector<double> pore_ambient_;    // resolved pore gas: ambient mass fractions (gases, carrier) of the settings
   double pore_ambient_molar_ = 0.0;     // and their mixture molar mass (kg/mol)
+  // Pore components' ambient mass fractions (gases as given, carrier the rest) into Y[ngas + 1]
+  // from the gases' fractions (nullptr: none); returns their mixture molar mass (kg/mol).
+  double ambient_components(const double* gas_fractions, int n, double* Y) const;
   void setup_pore_ambient();
-  void ambient_pore_gas(const double* T, const double* rho, int cells, double* pore) const;  // equilibrium fill
+  // Equilibrium fill with the ambient gas Y_inf (molar mass M_inf) at pressure p.
+  void ambient_pore_gas(const double* T, const double* rho, int cells, double* pore, const double* Y_inf,
+                        double M_inf, double p) const;
   std::vector<double> unit_face_area_;  // r^n G_n at faces j = 0..N for R = 1
   std::vector<double> unit_volume_;     // shell volumes for R = 1
 };

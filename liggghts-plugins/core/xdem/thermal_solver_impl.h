@@ -39,6 +39,10 @@ struct ThermalSolver::Particle {
   double rho_scale = 1.0, cap_scale = 1.0;  // converting particles: error scales of the advance
   double* pore = nullptr;  // resolved pore gas: partial densities, pore_components() per cell
   double beta0 = 0.0;      // resolved pore gas: film mass-transfer coefficient (m/s)
+  double alpha_held = 0.0; // W/(m^2 K): film whose heat is in Psurf (Biot number only)
+  double pressure = 0.0;   // converting particles: ambient pressure (Pa)
+  const double* ambient = nullptr;  // resolved pore gas: ambient mass fractions of the pore components
+  double ambient_molar = 0.0;       // and their molar mass (kg/mol)
   // The part of the last step's error estimate that dominated and the setting that loosens it.
   const char* err_term = "the temperature (conduction step)";
   const char* err_keyword = "tolerance";
@@ -99,6 +103,7 @@ struct ThermalSolver::Work {
   std::vector<double> step_gas, pore_save, pore_new, T_step0, eps_step0;
   std::vector<double> gas_step;  // kg per gas species released in the step tried (here: no allocation per particle)
   std::vector<double> lump_y, lump_pore;  // a lumped particle's mean composition and pore gas
+  std::vector<double> ambient;            // the particle's ambient pore components (per-particle loads)
   double KN = 0.0;
   double overpressure = 0.0;  // converting particles: largest Darcy overpressure of the advance (Pa)
   bool conductances_valid = false;  // constant properties: computed once per particle

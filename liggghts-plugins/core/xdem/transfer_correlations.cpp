@@ -54,13 +54,22 @@ const char* gas_heat_transfer_name(GasHeatTransfer law) {
   return "?";
 }
 
+double gas_transfer_number(GasHeatTransfer law, double d, double eps, double slip, const GasProperties& gas,
+                           double pr) {
+  if (law == GasHeatTransfer::RanzMarshallBed)  // interstitial slip
+    return packed_bed_factor(eps) * nusselt_ranz_marshall(gas.density * std::fabs(slip) * d / gas.viscosity, pr);
+  const double Re = gas.density * eps * std::fabs(slip) * d / gas.viscosity;  // superficial slip
+  return law == GasHeatTransfer::Gunn ? nusselt_gunn(Re, pr, eps) : nusselt_wakao_kaguei(Re, pr);
+}
+
 double gas_heat_transfer_coefficient(GasHeatTransfer law, double d, double eps, double slip,
                                      const GasProperties& gas) {
-  if (law == GasHeatTransfer::RanzMarshallBed) return heat_transfer_coefficient(0.5 * d, slip, gas, eps);
-  const double Re = gas.density * eps * std::fabs(slip) * d / gas.viscosity;  // superficial slip
-  const double Nu = law == GasHeatTransfer::Gunn ? nusselt_gunn(Re, gas.prandtl, eps)
-                                                 : nusselt_wakao_kaguei(Re, gas.prandtl);
-  return Nu * gas.conductivity / d;
+  return gas_transfer_number(law, d, eps, slip, gas, gas.prandtl) * gas.conductivity / d;
+}
+
+double gas_mass_transfer_coefficient(GasHeatTransfer law, double d, double eps, double slip,
+                                     const GasProperties& gas, double D) {
+  return gas_transfer_number(law, d, eps, slip, gas, gas.viscosity / (gas.density * D)) * D / d;
 }
 
 double mass_transfer_coefficient(double radius, double relative_speed, const GasProperties& gas,

@@ -40,9 +40,16 @@ enum class GasHeatTransfer {
 };
 bool gas_heat_transfer_from_name(const char* name, GasHeatTransfer& out);
 const char* gas_heat_transfer_name(GasHeatTransfer law);
-// alpha (W/(m^2 K)) of a sphere of diameter d; gas.prandtl is used as given.
+// Nu (with Pr) or, by the heat and mass transfer analogy, Sh (with Sc in place of Pr) of the
+// law for a sphere of diameter d: the one place of both coefficients below.
+double gas_transfer_number(GasHeatTransfer law, double diameter, double voidage, double slip,
+                           const GasProperties& gas, double prandtl_or_schmidt);
+// alpha = Nu lambda / d (W/(m^2 K)); gas.prandtl is used as given.
 double gas_heat_transfer_coefficient(GasHeatTransfer law, double diameter, double voidage, double slip,
                                      const GasProperties& gas);
+// beta0 = Sh D / d (m/s), Sc = mu / (rho D); D the diffusivity of the gas species in the gas (m^2/s).
+double gas_mass_transfer_coefficient(GasHeatTransfer law, double diameter, double voidage, double slip,
+                                     const GasProperties& gas, double diffusivity);
 
 // Mass transfer coefficient beta0 = f Sh D / d, Sh = 2 + 0.6 Re^1/2 Sc^1/3 (Ranz-Marshall),
 // Sc = mu / (rho D); D the binary diffusivity of the gas species in the ambient gas (m^2/s).

@@ -3,6 +3,7 @@
     SPDX-License-Identifier: GPL-3.0-or-later
 \*---------------------------------------------------------------------------*/
 #include "particleCoupling.H"
+#include "wallFvPatch.H"
 #include "interpolationCellPoint.H"
 #include "cellPointWeight.H"
 #include "zeroGradientFvPatchFields.H"
@@ -373,7 +374,8 @@ void Foam::XDEM::particleCoupling::connect()
                 << " heatToParticles_particles (W, sum of the heats sent to the particles)"
                 << " releasedEnthalpy (W, into the gas)"
                 << " residual (W, (Hnew - Hold)/dt + out - in + heat - released - reaction)"
-                << " reactionHeat (W, gas reactions)" << nl;
+                << " reactionHeat (W, gas reactions)"
+                << " wallHeatIn (W, the part of conductedIn through wall patches)" << nl;
             speciesFile_.reset(new OFstream(dir/"species.dat"));
             speciesFile_().precision(17);
             speciesFile_()
@@ -1016,20 +1018,23 @@ void Foam::XDEM::particleCoupling::writeEnergyBalance(const scalar heatToParticl
        *h.oldTime().primitiveField()
     );
     const scalar Hnew = gSum(V*eps_.primitiveField()*rho.primitiveField()*h.primitiveField());
-    scalar out = 0, in = 0;
+    scalar out = 0, in = 0, wall = 0;
     forAll(phi.boundaryField(), patchi)
     {
         const fvPatchScalarField& hb = h.boundaryField()[patchi];
         if (hb.coupled()) continue;   // processor faces are inside the domain
         out += sum(phi.boundaryField()[patchi]*hb);
-        in += sum
+        const scalar conducted = sum
         (
             epsAlpha.boundaryField()[patchi]*hb.snGrad()
            *mesh_.magSf().boundaryField()[patchi]
         );
+        in += conducted;
+        if (isA<wallFvPatch>(mesh_.boundary()[patchi])) wall += conducted;
     }
     reduce(out, sumOp<scalar>());
     reduce(in, sumOp<scalar>());
+    reduce(wall, sumOp<scalar>());
     const scalarField Tnew(Tlin_.primitiveField() + h.primitiveField()/Cplin_.primitiveField());
     const scalar heatCells = gSum(V*(Hsp_.primitiveField()*Tnew - Hexp_.primitiveField()));
     const scalar released = gSum(V*Hrel_.primitiveField());
@@ -1045,7 +1050,7 @@ void Foam::XDEM::particleCoupling::writeEnergyBalance(const scalar heatToParticl
         energyFile_()
             << step_ << ' ' << mesh_.time().value() << ' ' << Hold << ' ' << Hnew << ' '
             << out << ' ' << in << ' ' << heatCells << ' ' << heatParticles << ' '
-            << released << ' ' << residual << ' ' << reacted << nl;
+            << released << ' ' << residual << ' ' << reacted << ' ' << wall << nl;
         energyFile_().flush();
     }
 }
