@@ -31,8 +31,12 @@ HOLD, HNEW, OUT, IN, CELLS, RESID, WALL = 2, 3, 4, 5, 6, 9, 11
 
 
 def relative_residual(E, dt):
-    scale = np.abs(E[:, OUT]) + np.abs(E[:, IN]) + np.abs(E[:, CELLS]) + np.abs(E[:, HNEW] - E[:, HOLD]) / dt
-    return float(np.max(np.abs(E[:, RESID]) / np.maximum(scale, 1e-300)))
+    """Largest |residual| of energy.dat over the run, relative to the run's largest flow: at
+    the steady state the wall heat leaves through the top and the net flows vanish, so the
+    scale is the gross one (2 |wall heat| bounds the two boundaries' share of it)."""
+    scale = np.abs(E[:, OUT]) + np.abs(E[:, IN]) + 2 * np.abs(E[:, WALL]) + np.abs(E[:, CELLS]) \
+        + np.abs(E[:, HNEW] - E[:, HOLD]) / dt
+    return float(np.max(np.abs(E[:, RESID])) / max(float(np.max(scale)), 1e-300))
 
 
 class GasLayerWalls(unittest.TestCase):
@@ -42,10 +46,12 @@ class GasLayerWalls(unittest.TestCase):
         cls.work = tempfile.mkdtemp(prefix="xdem-walls-")
         cls.r = {}
         for wall, cells, eps in (("robin", 8, 1.0), ("robin", 16, 1.0), ("fixed", 8, 1.0), ("adiabatic", 8, 1.0),
-                                 ("robin", 8, 0.6)):
+                                 ("robin", 8, 0.6), ("robin-fluidThermo", 8, 0.6)):
             extra = dict(T0=400.0) if wall == "adiabatic" else {}   # cools through the top only
-            cls.r[(wall, cells, eps)] = gas_layer.run(cls.work, dict(wall=wall, cells=cells, voidage=eps, **extra),
-                                                      "%s-%d-%g" % (wall, cells, eps))
+            if wall == "robin-fluidThermo":
+                extra = dict(kappa_method="fluidThermo")
+            cls.r[(wall, cells, eps)] = gas_layer.run(cls.work, dict(wall=wall.split("-")[0], cells=cells, voidage=eps,
+                                                                     **extra), "%s-%d-%g" % (wall, cells, eps))
 
     def check_steady(self, key):
         r = self.r[key]
@@ -77,6 +83,16 @@ class GasLayerWalls(unittest.TestCase):
     def test_robin_wall_with_voidage(self):
         # eps kappa in the gas, the wall's h as given: q = (Ta - T_top) / (1/h + L/(eps kappa))
         self.check_steady(("robin", 8, 0.6))
+
+    def test_robin_wall_without_voidage_in_its_kappa(self):
+        # kappaMethod fluidThermo: the condition sets kappa dT/dn = h (Ta - Tw), the gas
+        # conducts eps kappa dT/dn: the wall acts with eps h, q = eps (Ta - T_top) / (1/h + L/kappa)
+        r, p = self.r[("robin-fluidThermo", 8, 0.6)], gas_layer.DEFAULTS
+        q = r["energy"][-1, WALL] / p["W"] ** 2
+        q_eps_h = 0.6 * (p["Ta"] - p["T_top"]) / (1.0 / p["h"] + p["L"] / p["kappa"])
+        tu.report("robin wall with kappaMethod fluidThermo at voidage 0.6: %.10g W/m2 (eps h: %.10g; with "
+                  "epsKappa: %.10g)" % (q, q_eps_h, r["q_exact"]))
+        self.assertLess(abs(q - q_eps_h) / q_eps_h, 1e-9)
 
     def test_adiabatic_wall(self):
         r = self.r[("adiabatic", 8, 1.0)]

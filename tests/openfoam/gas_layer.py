@@ -6,7 +6,8 @@ energy equation.  Used by tests/test_coupling_walls.py.
 
 Wall conditions (`wall`):
   robin     stock externalWallHeatFluxTemperature, mode coefficient, h and Ta, with
-            kappaMethod lookup of xdemFoam's epsKappa (the conductivity of its flux);
+            kappaMethod lookup of xdemFoam's epsKappa (the conductivity of its flux;
+            kappa_method fluidThermo: the thermo's kappa, without the voidage);
   fixed     fixedValue T_wall;
   adiabatic zeroGradient.
 Steady state, 1-D, constant kappa (exact, written here from Fourier's law): the profile
@@ -28,13 +29,14 @@ import xdem_cases as xc
 
 DEFAULTS = dict(L=0.02, W=0.01, cells=8, kappa=0.5, cp=1000.0, rho=1.0, mu=1.8e-5, h=50.0, Ta=500.0,
                 T_wall=450.0, T_top=300.0, T0=300.0, t_end=20.0, dt=0.1, every=10, wall="robin", voidage=1.0,
-                timeout=20)
+                kappa_method="lookup", timeout=20)
 
 
 def wall_condition(p):
     if p["wall"] == "robin":
+        kappa = "kappaMethod lookup; kappa epsKappa;" if p["kappa_method"] == "lookup" else "kappaMethod fluidThermo;"
         return ("type externalWallHeatFluxTemperature; mode coefficient; h uniform %.17g; Ta constant %.17g; "
-                "kappaMethod lookup; kappa epsKappa; value uniform %.17g;" % (p["h"], p["Ta"], p["T0"]))
+                "%s value uniform %.17g;" % (p["h"], p["Ta"], kappa, p["T0"]))
     if p["wall"] == "fixed":
         return "type fixedValue; value uniform %.17g;" % p["T_wall"]
     if p["wall"] == "adiabatic":
@@ -103,7 +105,9 @@ def wall_value(cfd, patch="bottom"):
     times = [t for t in os.listdir(cfd) if t.replace(".", "", 1).isdigit() and float(t) > 0]
     text = open(os.path.join(cfd, max(times, key=float), "T")).read()
     block = text.split("boundaryField")[1].split(patch)[1].split("}")[0]
-    v = block.split("value")[-1].split(";")[0]
+    if "value " not in block:   # zeroGradient: the patch value is the cell's
+        return float(last_field(cfd, "T")[0])
+    v = block.split("value ")[-1].split(";")[0]
     return float(v.split("(")[1].split(")")[0]) if "nonuniform" in v else float(v.split("uniform")[1])
 
 
