@@ -230,6 +230,24 @@ class PythonModuleCorrelations(unittest.TestCase):
         Sc = mu / (rho * D)
         sh = 2 + 0.6 * Re_p ** 0.5 * Sc ** (1 / 3)
         np.testing.assert_allclose(x.mass_transfer_coefficient(R, u, mu, rho, D), sh * D / (2 * R), rtol=1e-14)
+        # Coupled particles (fix xdem/couple): alpha = Nu lambda / d and, by the analogy, beta0 =
+        # Sh D / d with Sc in place of Pr, on the interstitial (ranz_marshall, with f(eps)) or the
+        # superficial slip (gunn, wakao_kaguei).
+        d, slip = 2 * R, np.array([0.0, 0.4, 2.5])
+        for law in ("ranz_marshall", "gunn", "wakao_kaguei"):
+            for ee in (0.4, 0.7):
+                Re_i, Re_s = rho * slip * d / mu, rho * ee * slip * d / mu
+                if law == "ranz_marshall":
+                    number = lambda n: (1 + 1.5 * (1 - ee)) * (2 + 0.6 * Re_i ** 0.5 * n ** (1 / 3))
+                elif law == "gunn":
+                    number = lambda n: ((7 - 10 * ee + 5 * ee ** 2) * (1 + 0.7 * Re_s ** 0.2 * n ** (1 / 3))
+                                        + (1.33 - 2.4 * ee + 1.2 * ee ** 2) * Re_s ** 0.7 * n ** (1 / 3))
+                else:
+                    number = lambda n: 2 + 1.1 * Re_s ** 0.6 * n ** (1 / 3)
+                np.testing.assert_allclose(x.gas_heat_transfer_coefficient(law, d, ee, slip, lam, mu, rho, Pr),
+                                           number(Pr) * lam / d, rtol=1e-13)
+                np.testing.assert_allclose(x.gas_mass_transfer_coefficient(law, d, ee, slip, mu, rho, D),
+                                           number(Sc) * D / d, rtol=1e-13)
         # Stefan correction: beta0 x / (e^x - 1), x = blowing / beta0.
         blow = np.array([-0.02, 1e-9, 0.01, 0.05])
         xx = blow / 0.01

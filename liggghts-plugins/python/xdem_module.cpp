@@ -542,20 +542,32 @@ PYBIND11_MODULE(xdem, m) {
         }),
         py::arg("radius"), py::arg("relative_speed"), py::arg("viscosity"), py::arg("density"), py::arg("diffusivity"),
         py::arg("bed_voidage") = -1.0);
+  auto gas_law = [](const std::string& law) {
+    xdem::GasHeatTransfer h;
+    if (!xdem::gas_heat_transfer_from_name(law.c_str(), h))
+      throw xdem::KeyError("keyword 'heat_transfer' = '" + law + "' is unknown; known: ranz_marshall, gunn, wakao_kaguei");
+    return h;
+  };
   m.def("gas_heat_transfer_coefficient",
-        [](const std::string& law, py::object d, py::object eps, py::object slip, py::object lam, py::object mu,
-           py::object rho, py::object pr) {
-          xdem::GasHeatTransfer h;
-          if (!xdem::gas_heat_transfer_from_name(law.c_str(), h))
-            throw xdem::KeyError("keyword 'heat_transfer' = '" + law + "' is unknown; known: " +
-                                 xdem::gas_heat_transfer_name(xdem::GasHeatTransfer::RanzMarshallBed) + ", " +
-                                 xdem::gas_heat_transfer_name(xdem::GasHeatTransfer::Gunn));
+        [gas_law](const std::string& law, py::object d, py::object eps, py::object slip, py::object lam, py::object mu,
+                  py::object rho, py::object pr) {
+          const xdem::GasHeatTransfer h = gas_law(law);
           return py::vectorize([h](double d_, double e_, double s_, double l_, double m_, double r_, double p_) {
             return xdem::gas_heat_transfer_coefficient(h, d_, e_, s_, gas_properties(l_, m_, r_, p_));
           })(d, eps, slip, lam, mu, rho, pr);
         },
         py::arg("law"), py::arg("diameter"), py::arg("voidage"), py::arg("slip"), py::arg("conductivity"),
         py::arg("viscosity"), py::arg("density"), py::arg("prandtl"));
+  m.def("gas_mass_transfer_coefficient",
+        [gas_law](const std::string& law, py::object d, py::object eps, py::object slip, py::object mu, py::object rho,
+                  py::object diffusivity) {
+          const xdem::GasHeatTransfer h = gas_law(law);
+          return py::vectorize([h](double d_, double e_, double s_, double m_, double r_, double D_) {
+            return xdem::gas_mass_transfer_coefficient(h, d_, e_, s_, gas_properties(0.0, m_, r_, 0.0), D_);
+          })(d, eps, slip, mu, rho, diffusivity);
+        },
+        py::arg("law"), py::arg("diameter"), py::arg("voidage"), py::arg("slip"), py::arg("viscosity"),
+        py::arg("density"), py::arg("diffusivity"));
   m.def("stefan_correction", py::vectorize(xdem::stefan_correction), py::arg("coefficient0"), py::arg("blowing"));
 
   // Drag laws: K (kg/s) with F = K (u - v) (drag_laws.h).
