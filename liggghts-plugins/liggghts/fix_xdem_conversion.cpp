@@ -753,6 +753,11 @@ void FixXdemConversion::set_gas_ambient(int i, double T, double alpha, double be
   for (int g = 0; g < ngas_; ++g) a[AMB_Y + g] = fractions ? fractions[g] : 0.0;
 }
 
+double FixXdemConversion::blowing_corrected(int i, double alpha0) const {
+  if (!converting_ || !case_.conversion.stefan_correction) return alpha0;
+  return xdem::stefan_correction(alpha0, rows_[i][col_blowing()]);
+}
+
 void FixXdemConversion::clear_gas_ambient(int i) {
   for (int k = 0; k < AMB_Y + ngas_; ++k) rows_[i][col_ambient() + k] = 0.0;
 }

@@ -65,6 +65,9 @@ class FixXdemConversion : public FixPerAtomRows {
   void clear_gas_ambient(int i);
   // Molecular diffusivity of the pore gas at T (m^2/s; the Sherwood number of the film).
   double pore_diffusivity(double T) const { return solver_->pore_diffusivity(T); }
+  // A film coefficient alpha0 (W/(m2 K)) of local atom i with this fix's blowing (Stefan)
+  // correction (eq. 14, the gas release of its last step; stefan_correction yes).
+  double blowing_corrected(int i, double alpha0) const;
 
  private:
   // A load of the case (constant or variable) as evaluated here: equal- or atom-style v_name.

@@ -581,6 +581,8 @@ void FixXdemCouple::couple() {
                           " needs a gas conductivity kappa > 0 in xdemFoam").c_str());
         alpha = xdem::gas_heat_transfer_coefficient(heat_law_, dd[q], ee[q], ss[q], gas);
       }
+      // A converting particle's release blows the film off (eq. 14), as for its own alpha.
+      if (conversion_ && (mask[i] & group->bitmask[conversion_->igroup])) alpha = conversion_->blowing_corrected(i, alpha);
       alphaA[i] = alpha * kPi * dd[q] * dd[q];
       // Held over the fluid step, Q is explicit in Tp: above the rate limit the conductance is
       // relaxed, alphaA phi(x), so Tp cannot pass the gas temperature (both sides use it).
