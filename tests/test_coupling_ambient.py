@@ -119,5 +119,41 @@ class CoupledAmbient(unittest.TestCase):
         self.assertLess(d, 1e-6)
 
 
+class AmbientBadInput(unittest.TestCase):
+    """reference_pressure: range, needs species, and an absolute pressure <= 0 stops both sides."""
+
+    @classmethod
+    def setUpClass(cls):
+        tu.require_binaries(*xc.BINARIES)
+        cls.work = tempfile.mkdtemp(prefix="xdem-ambient-bad-")
+
+    def run_bad(self, name, edit):
+        case = os.path.join(self.work, name)
+        ab.write_case(case, dict(ab.DEFAULTS, composition="uniform", t_end=0.2, timeout=5))
+        path = os.path.join(case, "dem", "in.dem")
+        text = open(path).read()
+        new = edit(text)
+        self.assertNotEqual(new, text)
+        open(path, "w").write(new)
+        p = xc.run_case(case, timeout=5, wall_timeout=120, check=False)
+        self.assertNotEqual(p.returncode, 0)
+        return (xc.tail(os.path.join(case, "cfd", "log.xdemFoam"), 20000),
+                xc.tail(os.path.join(case, "dem", "log.liggghts"), 20000))
+
+    def test_reference_pressure_range_and_needs(self):
+        _, dem = self.run_bad("negative", lambda t: t.replace("reference_pressure 101325", "reference_pressure -5"))
+        self.assertIn("reference_pressure", dem)
+        self.assertIn("-5", dem)
+        _, dem = self.run_bad("no-species", lambda t: t.replace(" species yes species_name vapour:H2O", ""))
+        self.assertIn("reference_pressure", dem)
+        self.assertIn("species", dem)
+
+    def test_absolute_pressure_must_be_positive(self):
+        # xdemFoam's p is a gauge pressure (0 here): reference_pressure 0 leaves no pressure
+        cfd, dem = self.run_bad("zero", lambda t: t.replace("reference_pressure 101325", "reference_pressure 0"))
+        self.assertIn("the absolute gas pressure at particle", dem)
+        self.assertIn("set reference_pressure", dem)
+
+
 if __name__ == "__main__":
     unittest.main()

@@ -750,11 +750,14 @@ void FixXdemCouple::hand_over_ambient(int i, double d, double eps, double slip, 
   if (Y)
     for (int c : ambient_column_) y.push_back(c < 0 ? 0.0 : std::min(1.0, std::max(0.0, Y[c])));
   const double p = species_ ? reference_pressure_ + pg : 0.0;
-  if (species_ && !(p > 0.0))
-    coupling_failed(("the absolute gas pressure at particle " + std::to_string(long(atom->tag[i])) + " is " +
-                     std::to_string(p) + " Pa (reference_pressure " + std::to_string(reference_pressure_) +
-                     " Pa + xdemFoam's p " + std::to_string(pg) + " Pa); it must be > 0: set reference_pressure "
-                     "to the thermodynamic pressure of the CFD case (0 if its p is absolute)").c_str());
+  if (species_ && !(p > 0.0)) {
+    char buf[400];
+    snprintf(buf, sizeof buf,
+             "the absolute gas pressure at particle %ld is %g Pa (reference_pressure %g Pa + xdemFoam's p %g Pa); it "
+             "must be > 0: set reference_pressure to the thermodynamic pressure of the CFD case (0 if its p is absolute)",
+             long(atom->tag[i]), p, reference_pressure_, pg);
+    coupling_failed(buf);
+  }
   conversion_->set_gas_ambient(i, Tg, alpha, beta, p, Y ? y.data() : nullptr);
 }
 
