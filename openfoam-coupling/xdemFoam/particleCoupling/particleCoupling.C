@@ -375,7 +375,7 @@ void Foam::XDEM::particleCoupling::connect()
                 << " releasedEnthalpy (W, into the gas)"
                 << " residual (W, (Hnew - Hold)/dt + out - in + heat - released - reaction)"
                 << " reactionHeat (W, gas reactions)"
-                << " wallHeatIn (W, the part of conductedIn through wall patches)" << nl;
+                << " wallHeatIn (W, the part of the conducted heat through wall patches)" << nl;
             speciesFile_.reset(new OFstream(dir/"species.dat"));
             speciesFile_().precision(17);
             speciesFile_()
