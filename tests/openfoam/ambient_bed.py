@@ -120,16 +120,6 @@ def read_dump(path):
     return out
 
 
-def last_species(cfd, name):
-    times = [t for t in os.listdir(cfd) if t.replace(".", "", 1).isdigit() and float(t) > 0]
-    text = open(os.path.join(cfd, max(times, key=float), name)).read()
-    body = text.split("internalField")[1]
-    head = body.split("\n")[0]
-    if "nonuniform" not in head:
-        return None if "uniform" not in head else float(head.split("uniform")[1].split(";")[0])
-    return np.array([float(v) for v in body.split("(", 1)[1].split(")", 1)[0].split()])
-
-
 def run(work, overrides=None, name=None):
     p = dict(DEFAULTS, **(overrides or {}))
     case = os.path.join(work, name or p["composition"])
@@ -140,7 +130,7 @@ def run(work, overrides=None, name=None):
         subprocess.run(["reconstructPar", "-latestTime"], cwd=cfd,
                        env=dict(xc.mpi_env(), WM_PROJECT_DIR="/usr/share/openfoam"),
                        stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, check=True)
-    Y = last_species(cfd, "H2O")
+    Y = xc.read_last_scalar_field(cfd, "H2O")
     return dict(params=p, geometry=geo, dump=read_dump(os.path.join(dem, "ambient.txt")), Y_H2O=Y, case=case)
 
 

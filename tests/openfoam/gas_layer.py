@@ -88,25 +88,12 @@ def write_case(case, p):
     return n_steps
 
 
-def last_field(cfd, name):
-    times = [t for t in os.listdir(cfd) if t.replace(".", "", 1).isdigit() and float(t) > 0]
-    t = max(times, key=float)
-    text = open(os.path.join(cfd, t, name)).read()
-    body = text.split("internalField")[1]
-    if "nonuniform" in body.split("\n")[0]:
-        n = int(body.split("List<scalar>")[1].split("(")[0])
-        vals = body.split("(")[1].split(")")[0].split()
-        return np.array([float(v) for v in vals[:n]])
-    return np.array([float(body.split("uniform")[1].split(";")[0])])
-
-
 def wall_value(cfd, patch="bottom"):
     """The wall temperature (K, the patch value) of the last time written."""
-    times = [t for t in os.listdir(cfd) if t.replace(".", "", 1).isdigit() and float(t) > 0]
-    text = open(os.path.join(cfd, max(times, key=float), "T")).read()
+    text = open(os.path.join(cfd, xc.last_time(cfd), "T")).read()
     block = text.split("boundaryField")[1].split(patch)[1].split("}")[0]
     if "value " not in block:   # zeroGradient: the patch value is the cell's
-        return float(last_field(cfd, "T")[0])
+        return float(xc.read_last_scalar_field(cfd, "T")[0])
     v = block.split("value ")[-1].split(";")[0]
     return float(v.split("(")[1].split(")")[0]) if "nonuniform" in v else float(v.split("uniform")[1])
 
@@ -120,7 +107,7 @@ def run(work, overrides=None, name=None):
     xc.run_case(case, timeout=60, wall_timeout=600)
     cfd = os.path.join(case, "cfd")
     E = np.loadtxt(os.path.join(cfd, "postProcessing", "xdemCoupling", "0", "energy.dat"), ndmin=2)
-    T = last_field(cfd, "T")
+    T = xc.read_last_scalar_field(cfd, "T")
     z = (np.arange(p["cells"]) + 0.5) * p["L"] / p["cells"]
     q, Tw = exact(p)
     return dict(params=p, T=T, z=z, energy=E, q_exact=q, Tw_exact=Tw, Tw=wall_value(cfd), case=case)

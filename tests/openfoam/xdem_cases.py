@@ -353,6 +353,20 @@ def read_bottom_pressure(cfd):
     return d[:, 0], d[:, 1]
 
 
+def last_time(cfd):
+    """The latest time directory (> 0) of a serial or reconstructed case."""
+    return max((t for t in os.listdir(cfd) if re.fullmatch(r"[0-9]+(\.[0-9]+)?", t) and float(t) > 0), key=float)
+
+
+def read_last_scalar_field(cfd, name):
+    """Cell values of the scalar field name at the latest time (array, or a 1-element array if uniform)."""
+    body = open(os.path.join(cfd, last_time(cfd), name)).read().split("internalField")[1]
+    head = body.split("\n")[0]
+    if "nonuniform" not in head:
+        return np.array([float(head.split("uniform")[1].split(";")[0])])
+    return np.array([float(v) for v in body.split("(", 1)[1].split(")", 1)[0].split()])
+
+
 def read_momentum_cfd(cfd):
     base = os.path.join(cfd, "postProcessing", "xdemCoupling")
     t0 = sorted(os.listdir(base), key=float)[0]
