@@ -234,6 +234,35 @@ class TurbulenceSelectable(unittest.TestCase):
             self.assertLess(abs(ggap) / released, 1e-10)
 
 
+class ReleasedGasMomentum(unittest.TestCase):
+    """The released gas leaves each particle with its velocity: the fluid's momentum source
+    (its momentum.dat) is the drag's reaction plus mdot v_p, per coupling step.  The drying
+    bed's particles are given v_p = (0.2, 0.1, 0) m/s and not moved (no integration), so the
+    DEM side's books (momentum_file: drag sum, released kg/s) give the expected value."""
+    V = (0.2, 0.1, 0.0)
+
+    @classmethod
+    def setUpClass(cls):
+        tu.require_binaries(*xc.BINARIES)
+        cls.work = tempfile.mkdtemp(prefix="xdem-species-momentum-")
+        cls.r = drying_bed.run(cls.work, dict(velocity=cls.V, t_end=3.0), "moving")
+
+    def test_fluid_source_is_drag_plus_released_momentum(self):
+        case = self.r["case"]
+        S = xc.read_momentum_cfd(os.path.join(case, "cfd"))
+        M = self.r["dem"]
+        n = min(len(S), len(M))
+        self.assertTrue(np.array_equal(S[:n, 0], M[:n, 0]))
+        released = M[:n, 11:12] * np.array(self.V)          # kg/s x m/s per coupling step
+        gap = S[:n, 2:5] + M[:n, 2:5] - released           # fluid source + drag sum - mdot v_p
+        scale = float(np.abs(released).max())
+        tu.report("released-gas momentum: largest mdot v_p %.4g N, fluid source - (-drag + mdot v_p) %.2e of it; "
+                  "drag %.4g N" % (scale, float(np.abs(gap).max()) / scale, float(np.abs(M[:n, 2:5]).max())))
+        self.assertGreater(scale, 0.0)
+        # round-off of the per-cell sums (the drag balance alone closes to 1e-14 elsewhere)
+        self.assertLess(float(np.abs(gap).max()) / max(scale, float(np.abs(M[:n, 2:5]).max())), 1e-12)
+
+
 class SpeciesBadInput(unittest.TestCase):
     """Mismatched species set-ups stop both sides before any step, naming what is wrong."""
 

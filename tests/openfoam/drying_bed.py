@@ -75,7 +75,7 @@ def write_case(case, p, edit_thermo=None, couple_extra=""):
     dem = dict(every=every, dt=p["dt_fluid"] / every, steps=n_steps * every, move=False, gravity=False,
                bottom_wall=False, sample="average", timeout=p["timeout"],
                couple_keywords="heat_transfer gunn species yes species_name vapour:H2O" + couple_extra,
-               extra_fix=extra, processors=(1, 1, p["dem_ranks"]))
+               extra_fix=extra, processors=(1, 1, p["dem_ranks"]), velocity=p.get("velocity"))
     xc.write_coupled_case(case, cfd, ((0, W), (0, W), (0, L)), np.array(rows), dem, skin=0.1 * p["d"])
     return dict(spacing=s, W=W, L=L, n_steps=n_steps, particles=len(rows))
 

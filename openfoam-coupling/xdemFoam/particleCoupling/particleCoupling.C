@@ -800,9 +800,17 @@ void Foam::XDEM::particleCoupling::receiveSources()
             }
             if (!demToCfd_.empty())
             {
-                // Released gas: mass per species and its enthalpy (with the reference shift).
-                scalar h = s[sHrel_];
-                for (size_t g = 0; g < demToCfd_.size(); ++g) h += s[sMdot_ + g]*hRef[g];
+                // Released gas: mass per species and its enthalpy (with the reference shift),
+                // and the momentum it leaves the particle with, mdot v_p (explicit part of
+                // the momentum source, which enters the fluid as -F).
+                scalar h = s[sHrel_], mdot = 0;
+                for (size_t g = 0; g < demToCfd_.size(); ++g)
+                {
+                    h += s[sMdot_ + g]*hRef[g];
+                    mdot += s[sMdot_ + g];
+                }
+                const double* vp = &in.block.data[size_t(i)*pcols + pV_];
+                const vector released(mdot*vp[0], mdot*vp[1], mdot*vp[2]);
                 for (label k = in.start[i]; k < in.start[i + 1]; ++k)
                 {
                     const label c = in.cells[k];
@@ -813,6 +821,7 @@ void Foam::XDEM::particleCoupling::receiveSources()
                         Sm_.primitiveFieldRef()[c] += wv*s[sMdot_ + g];
                     }
                     Hrel_.primitiveFieldRef()[c] += wv*h;
+                    F[c] -= wv*released;
                 }
             }
             if (thermo_)
