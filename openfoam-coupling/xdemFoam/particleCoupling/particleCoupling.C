@@ -3,6 +3,7 @@
     SPDX-License-Identifier: GPL-3.0-or-later
 \*---------------------------------------------------------------------------*/
 #include "particleCoupling.H"
+#include "wallFvPatch.H"
 #include "interpolationCellPoint.H"
 #include "cellPointWeight.H"
 #include "zeroGradientFvPatchFields.H"
@@ -386,7 +387,8 @@ void Foam::XDEM::particleCoupling::connect()
                 << " heatToParticles_particles (W, sum of the heats sent to the particles)"
                 << " releasedEnthalpy (W, into the gas)"
                 << " residual (W, (Hnew - Hold)/dt + out - in + heat - released - reaction)"
-                << " reactionHeat (W, gas reactions)" << nl;
+                << " reactionHeat (W, gas reactions)"
+                << " wallHeatIn (W, the part of the conducted heat through wall patches)" << nl;
             speciesFile_.reset(new OFstream(dir/"species.dat"));
             speciesFile_().precision(17);
             speciesFile_()
@@ -907,9 +909,17 @@ void Foam::XDEM::particleCoupling::receiveSources()
             }
             if (!demToCfd_.empty())
             {
-                // Released gas: mass per species and its enthalpy (with the reference shift).
-                scalar h = s[sHrel_];
-                for (size_t g = 0; g < demToCfd_.size(); ++g) h += s[sMdot_ + g]*hRef[g];
+                // Released gas: mass per species and its enthalpy (with the reference shift),
+                // and the momentum it leaves the particle with, mdot v_p (explicit part of
+                // the momentum source, which enters the fluid as -F).
+                scalar h = s[sHrel_], mdot = 0;
+                for (size_t g = 0; g < demToCfd_.size(); ++g)
+                {
+                    h += s[sMdot_ + g]*hRef[g];
+                    mdot += s[sMdot_ + g];
+                }
+                const double* vp = &in.block.data[size_t(i)*pcols + pV_];
+                const vector released(mdot*vp[0], mdot*vp[1], mdot*vp[2]);
                 for (label k = in.start[i]; k < in.start[i + 1]; ++k)
                 {
                     const label c = in.cells[k];
@@ -920,6 +930,7 @@ void Foam::XDEM::particleCoupling::receiveSources()
                         Sm_.primitiveFieldRef()[c] += wv*s[sMdot_ + g];
                     }
                     Hrel_.primitiveFieldRef()[c] += wv*h;
+                    F[c] -= wv*released;
                 }
             }
             if (thermo_)
@@ -1125,20 +1136,23 @@ void Foam::XDEM::particleCoupling::writeEnergyBalance(const scalar heatToParticl
        *h.oldTime().primitiveField()
     );
     const scalar Hnew = gSum(V*eps_.primitiveField()*rho.primitiveField()*h.primitiveField());
-    scalar out = 0, in = 0;
+    scalar out = 0, in = 0, wall = 0;
     forAll(phi.boundaryField(), patchi)
     {
         const fvPatchScalarField& hb = h.boundaryField()[patchi];
         if (hb.coupled()) continue;   // processor faces are inside the domain
         out += sum(phi.boundaryField()[patchi]*hb);
-        in += sum
+        const scalar conducted = sum
         (
             epsAlpha.boundaryField()[patchi]*hb.snGrad()
            *mesh_.magSf().boundaryField()[patchi]
         );
+        in += conducted;
+        if (isA<wallFvPatch>(mesh_.boundary()[patchi])) wall += conducted;
     }
     reduce(out, sumOp<scalar>());
     reduce(in, sumOp<scalar>());
+    reduce(wall, sumOp<scalar>());
     const scalarField Tnew(Tlin_.primitiveField() + h.primitiveField()/Cplin_.primitiveField());
     const scalar heatCells = gSum(V*(Hsp_.primitiveField()*Tnew - Hexp_.primitiveField()));
     const scalar released = gSum(V*Hrel_.primitiveField());
@@ -1154,7 +1168,7 @@ void Foam::XDEM::particleCoupling::writeEnergyBalance(const scalar heatToParticl
         energyFile_()
             << step_ << ' ' << mesh_.time().value() << ' ' << Hold << ' ' << Hnew << ' '
             << out << ' ' << in << ' ' << heatCells << ' ' << heatParticles << ' '
-            << released << ' ' << residual << ' ' << reacted << nl;
+            << released << ' ' << residual << ' ' << reacted << ' ' << wall << nl;
         energyFile_().flush();
     }
 }
