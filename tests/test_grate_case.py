@@ -20,8 +20,7 @@ sys.path.insert(0, HERE)
 import xdem_testutil as tu  # noqa: E402
 
 CASE = os.path.join(ROOT, "cases", "grate-furnace")
-sys.path.insert(0, CASE)
-import plot as grate  # noqa: E402
+grate = tu.load_case_module(CASE)
 
 # 2 s of grate motion after 1 s of fill and settling; dumps every 0.1 s, profiles every 0.5 s
 REDUCED = ("t_end 2 t_chunk 1 fill_time 0.6 settle_time 0.4 thermo_every 250 dump_every 250 "

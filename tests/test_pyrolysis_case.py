@@ -80,7 +80,7 @@ class PyrolysisCaseReduced(unittest.TestCase):
         with concurrent.futures.ThreadPoolExecutor(max_workers=len(RANKS)) as ex:
             futs = {k: ex.submit(run_allrun, cls.work[k], d, c, bed) for k, (d, c) in RANKS.items()}
             cls.proc = {k: f.result() for k, f in futs.items()}
-        import plot   # the case's balances (plot.py), on the serial run
+        plot = tu.load_case_module(CASE)   # the case's balances (plot.py)
         cls.b = {k: plot.balances(os.path.join(w, "run-gronli")) for k, w in cls.work.items()
                  if cls.proc[k].returncode == 0}
 

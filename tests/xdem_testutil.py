@@ -32,6 +32,17 @@ PARTICLE_COLUMNS = ("time", "T_surface", "T_center", "T_mean", "mass", "energy",
                     "substeps", "lumped")
 
 
+def load_case_module(case_dir, name="plot"):
+    """Import a case's script (e.g. its plot.py) under a name of its own: several cases have a
+    plot.py, and a plain `import plot` would hand every test the first one imported."""
+    path = os.path.join(case_dir, name + ".py")
+    unique = os.path.basename(os.path.normpath(case_dir)).replace("-", "_") + "_" + name
+    spec = importlib.util.spec_from_file_location(unique, path)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
 def build_dir():
     return os.path.abspath(os.environ.get("XDEM_BUILD") or os.path.join(REPO, "build"))
 
