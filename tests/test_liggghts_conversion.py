@@ -92,8 +92,10 @@ class LiggghtsConversion(unittest.TestCase):
         self.assertLess((np.abs(full - cont) / scale).max(), 1e-13)
 
     def test_energy_balance_and_conduction(self):
-        names, a, th = self.heat("cond", cond=1)
-        _, b, thb = self.heat("nocond", cond=0)
+        # Quiescence off: the exact antisymmetry below needs every particle on the same linear
+        # dynamics (a particle at rest follows the lumped one; test_quiescence.py bounds that).
+        names, a, th = self.heat("cond", cond=1, xcopts="cells 8 quiescence off")
+        _, b, thb = self.heat("nocond", cond=0, xcopts="cells 8 quiescence off")
         for t in (th, thb):
             e0, e1 = t[0]["xc"], t[-1]["xc"]
             q = t[-1]["xc[2]"] + t[-1]["xc[3]"] + t[-1]["xc[4]"] + t[-1]["xc[5]"]

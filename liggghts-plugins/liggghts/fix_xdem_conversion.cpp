@@ -49,6 +49,7 @@ FixXdemConversion::FixXdemConversion(LAMMPS* lmp, int narg, char** arg)
   keys_.add("update_mass", K::yes_no).preset(1);
   keys_.add("update_radius", K::yes_no).preset(1);
   keys_.add("couple_heat_flux", K::yes_no).preset(1);
+  keys_.add("quiescence", K::choice).preset("on").choices = {"on", "off"};
   keys_.add("h5_file", K::text);
   keys_.add("h5_every", K::integer, "steps").at_least(1).at_most(1e9).need("h5_file");
   keys_.add("h5_fields", K::text).need("h5_file");
@@ -74,6 +75,7 @@ FixXdemConversion::FixXdemConversion(LAMMPS* lmp, int narg, char** arg)
   update_mass_ = kv.flag("update_mass");
   update_radius_ = kv.flag("update_radius");
   couple_heatflux_ = kv.flag("couple_heat_flux");
+  quiescence_ = kv.word("quiescence") == "on";
   h5_file_ = kv.word("h5_file");
   h5_every_ = int(kv.integer("h5_every"));
   for (std::size_t a = 0, b; a <= kv.word("h5_fields").size(); a = b + 1) {  // comma-separated
@@ -137,12 +139,13 @@ FixXdemConversion::FixXdemConversion(LAMMPS* lmp, int narg, char** arg)
   peratom_freq = 1;
   scalar_flag = 1;
   vector_flag = 1;
-  size_vector = converting_ ? 12 + ngas_ + (npore_ ? 1 : 0) : 8;
+  size_vector = (converting_ ? 12 + ngas_ + (npore_ ? 1 : 0) : 8) + 1;  // + active fraction (last)
   global_freq = 1;
   extscalar = 1;
   extvector = -1;
   extlist = new int[size_vector];
   for (int k = 0; k < size_vector; ++k) extlist[k] = (k < 5 || (k >= 8 && k != 11)) ? 1 : 0;
+  extlist[size_vector - 1] = 0;
   restart_global = 1;
   restart_peratom = 1;
   create_attribute = 1;
@@ -357,6 +360,7 @@ void FixXdemConversion::thermal_update(double interval) {
   w_bi_.assign(nlocal, 0.0);
   w_lumped_.assign(nlocal, 0);
   w_sub_.assign(nlocal, 0);
+  w_rest_.assign(nlocal, 0);
   std::vector<double> rad(nlocal);
   for (int i = 0; i < nlocal; ++i) {
     if (!(mask[i] & groupbit)) continue;
@@ -393,6 +397,7 @@ void FixXdemConversion::thermal_update(double interval) {
   loads.incident_radiation = w_G_.data();
   loads.surface_power = w_psurf_.data();
   loads.volume_power = w_pvol_.data();
+  loads.quiescence = quiescence_threshold();
   std::vector<double> c_gas, c_h, c_q, c_m, c_r, c_held;
   std::vector<int> c_pore;
   xdem::ConversionExchange cx;
@@ -430,6 +435,7 @@ void FixXdemConversion::thermal_update(double interval) {
   ex.biot = w_bi_.data();
   ex.lumped = w_lumped_.data();
   ex.substeps = w_sub_.data();
+  ex.quiescent = w_rest_.data();
   try {
     if (nlocal) solver_->advance(std::size_t(nlocal), interval, st, loads, ex, cx);
   } catch (const xdem::ParticleError& e) {
@@ -448,8 +454,11 @@ void FixXdemConversion::thermal_update(double interval) {
   last_substeps_ = 0;
   last_lumped_ = 0;
   last_pore_steps_ = 0;
+  last_at_rest_ = last_updated_ = 0;
   for (int i = 0; i < nlocal; ++i) {
     if (!w_active_[i]) continue;
+    ++last_updated_;
+    last_at_rest_ += w_rest_[i];
     if (interval > 0.0) {
       totals_[0] += w_qc_[i];
       totals_[1] += w_qr_[i];
@@ -493,6 +502,30 @@ void FixXdemConversion::thermal_update(double interval) {
     last_lumped_ += w_lumped_[i];
   }
   last_update_cpu_ = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
+}
+
+double FixXdemConversion::quiescence_threshold() {
+  // accuracy x the span of the scene: initial, gas and radiation temperatures and the
+  // particles' own (surface, centre, mean), over the whole group (collective).
+  if (!quiescence_ || converting_) return 0.0;
+  double range[2] = {-T0_, T0_};  // -min, max
+  const bool radiating = case_.surroundings.radiation_temperature.given && case_.material.emissivity > 0.0;
+  for (int i = 0; i < atom->nlocal; ++i) {
+    if (!w_active_[i]) continue;
+    const double t[4] = {w_gasT_[i], rows_[i][COL_TS], rows_[i][COL_TC], rows_[i][COL_TM]};
+    for (double x : t) {
+      range[0] = std::max(range[0], -x);
+      range[1] = std::max(range[1], x);
+    }
+    if (radiating) {
+      const double Tr = std::pow(w_G_[i] / xdem::kStefanBoltzmann, 0.25);
+      range[0] = std::max(range[0], -Tr);
+      range[1] = std::max(range[1], Tr);
+    }
+  }
+  double all[2];
+  MPI_Allreduce(range, all, 2, MPI_DOUBLE, MPI_MAX, world);
+  return case_.accuracy * (all[1] + all[0]);
 }
 
 void FixXdemConversion::record_radius_mass(int i) {
@@ -650,6 +683,12 @@ double FixXdemConversion::particle_energy(int i) const {
 
 double FixXdemConversion::compute_vector(int n) {
   if (n == 0) return compute_scalar();
+  if (n == size_vector - 1) {
+    // Fraction of the group's particles solved in the last update (the rest were at rest).
+    double local[2] = {double(last_updated_ - last_at_rest_), double(last_updated_)}, all[2];
+    MPI_Allreduce(local, all, 2, MPI_DOUBLE, MPI_SUM, world);
+    return all[1] > 0.0 ? all[0] / all[1] : 1.0;
+  }
   if (converting_ && n >= 8) {
     // 9: released mass, 10: reaction heat, 11: released enthalpy (cumulative), 12: pore-gas
     // steps of the last update, 13..: released mass per gas species.

@@ -135,6 +135,13 @@ class FixXdemConversion : public FixPerAtomRows {
   void h5_output();
   void h5_publish();
 
+  // Quiescence (inert particles; doc "Quiescent particles"): particles at rest are relaxed as a
+  // whole.  The threshold is accuracy x the temperature span of the group now (rank-independent).
+  bool quiescence_ = true;
+  double quiescence_threshold();
+  int last_at_rest_ = 0, last_updated_ = 0;
+  std::vector<int> w_rest_;
+
   bigint last_update_step_;
   double totals_[4];  // this rank's share of the cumulative energies (J): conv, rad, surf, vol
   int last_substeps_;

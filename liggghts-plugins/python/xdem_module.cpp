@@ -197,8 +197,10 @@ class Batch {
                    const py::object& gas_velocity, const py::object& particle_velocity,
                    const py::object& radiation_temperature, const py::object& incident_radiation,
                    const py::object& mass_transfer_coefficient, const py::object& surface_power,
-                   const py::object& volume_power) {
+                   const py::object& volume_power, double quiescence) {
     if (!(dt >= 0.0) || !std::isfinite(dt)) throw py::value_error("advance: dt must be >= 0 (s), got " + xdem::number_text(dt));
+    if (!(quiescence >= 0.0) || !std::isfinite(quiescence))
+      throw py::value_error("advance: quiescence must be >= 0 (K; 0 = off), got " + xdem::number_text(quiescence));
     const xdem::Surroundings& sur = case_.surroundings;
     auto refuse = [](bool bad, const char* arg, const char* why) {
       if (bad) throw py::value_error(std::string("advance: ") + arg + " " + why);
@@ -267,12 +269,13 @@ class Batch {
     loads.incident_radiation = G.data();
     loads.surface_power = Ps.data();
     loads.volume_power = Pv.data();
+    loads.quiescence = quiescence;
     auto &qc = w.qc, &qr = w.qr, &qs = w.qs, &qv = w.qv, &bi = w.bi, &gas = w.gas, &h = w.h, &q = w.q, &m = w.m,
          &dp = w.dp, &held = w.held;
-    auto &lumped = w.lumped, &sub = w.sub, &psteps = w.psteps;
+    auto &lumped = w.lumped, &sub = w.sub, &psteps = w.psteps, &rest = w.rest;
     for (auto* x : {&qc, &qr, &qs, &qv, &bi, &h, &q, &m, &dp, &held}) x->assign(n, 0.0);
     gas.assign(n * ngas_, 0.0);
-    for (auto* x : {&lumped, &sub, &psteps}) x->assign(n, 0);
+    for (auto* x : {&lumped, &sub, &psteps, &rest}) x->assign(n, 0);
     xdem::ThermalExchange ex;
     ex.q_convection = qc.data();
     ex.q_radiation = qr.data();
@@ -282,6 +285,7 @@ class Batch {
     ex.biot = bi.data();
     ex.lumped = lumped.data();
     ex.substeps = sub.data();
+    ex.quiescent = rest.data();
     xdem::ConversionExchange cx;
     if (case_.converting()) {
       st.species = Y_.data();
@@ -329,6 +333,7 @@ class Batch {
     out["biot"] = copy_out(bi, {ns});
     out["lumped"] = copy_out(lumped, {ns});
     out["substeps"] = copy_out(sub, {ns});
+    out["quiescent"] = copy_out(rest, {ns});
     out["heat_transfer_coefficient"] = copy_out(alpha, {ns});
     if (case_.converting()) {
       out["gas_released"] = copy_out(gas, {ns, py::ssize_t(ngas_)});
@@ -421,7 +426,7 @@ class Batch {
   std::vector<double> released_;           // kg of each gas
   struct Work {
     std::vector<double> Tg, alpha, G, beta, Ps, Pv, u, v, qc, qr, qs, qv, bi, gas, h, q, m, dp, held;
-    std::vector<int> lumped, sub, psteps;
+    std::vector<int> lumped, sub, psteps, rest;
   } work_;
 };
 
@@ -482,7 +487,7 @@ PYBIND11_MODULE(xdem, m) {
            py::arg("heat_transfer_coefficient") = py::none(), py::arg("gas_velocity") = py::none(),
            py::arg("particle_velocity") = py::none(), py::arg("radiation_temperature") = py::none(),
            py::arg("incident_radiation") = py::none(), py::arg("mass_transfer_coefficient") = py::none(),
-           py::arg("surface_power") = py::none(), py::arg("volume_power") = py::none())
+           py::arg("surface_power") = py::none(), py::arg("volume_power") = py::none(), py::arg("quiescence") = 0.0)
       .def("__len__", [](const Batch& b) { return b.n_; })
       .def_property_readonly("count", [](const Batch& b) { return b.n_; })
       .def_property_readonly("cells", [](const Batch& b) { return b.cells_; })

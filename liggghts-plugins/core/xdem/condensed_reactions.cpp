@@ -320,7 +320,8 @@ void ThermalSolver::react(Particle& p, double* T, double* Y, double h, Work& w, 
     bool reacting = false;
     for (int j = 0; j < nr; ++j) {
       const int cr = mechanism_.condensed_index(rx[j].reactant);
-      if (cr >= 0 && y[cr] > 0.0 && rx[j].A > 0.0 && rx[j].volume_reaction()) reacting = true;
+      if (cr >= 0 && y[cr] > 0.0 && rx[j].A > 0.0 && rx[j].volume_reaction() && !(T[c] < dormant_below_[j]))
+        reacting = true;
     }
     if (reacting && react_cell(p, c, T, Y, h, w, tally, errT, errRho)) any_gas = true;
     if (mechanism_.drying().enabled() && dry_cell(c, T, Y, w, tally)) any_gas = true;

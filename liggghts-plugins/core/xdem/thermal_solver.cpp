@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <sstream>
 #include <stdexcept>
 
@@ -136,6 +137,15 @@ ThermalSolver::ThermalSolver(Geometry geometry, const ThermalMaterial& material,
   constant_cp_ = true;
   for (int s : mechanism_.condensed())
     constant_cp_ = constant_cp_ && mechanism_.species()[s].specific_heat.is_constant();
+  // Dormant kinetics: below T* = Ea / (R ln(A t_h / delta)) a first-order reaction converts at
+  // most delta of its reactant in t_h; its cells skip the reaction step there.
+  const double delta = kDormantFraction * conversion_.species_tolerance;
+  for (const Reaction& r : mechanism_.reactions()) {
+    const double x = r.A * kDormantHorizon / delta;
+    dormant_below_.push_back(r.order != 1.0 ? 0.0
+                             : (x <= 1.0 ? std::numeric_limits<double>::infinity()
+                                         : r.Ea / (kGasConstant * std::log(x))));
+  }
 }
 
 ThermalSolver::ThermalSolver(Geometry geometry, const ThermalMaterial& material,
@@ -522,6 +532,7 @@ void ThermalSolver::advance_inert(std::size_t k, double interval, const Particle
   if (!(p.rho > 0.0) || !std::isfinite(p.rho))
     throw std::runtime_error("particle with non-positive density (density " + fmt(p.rho) + " kg/m3)");
 
+  if (loads.quiescence > 0.0 && relax_at_rest(k, p, T, interval, loads.quiescence, out)) return;
   // Lumped or resolved, decided on the current state (Bi with radiation linearised).
   double Ts0 = surface_temperature(T, p.R, p.rho, p.Tg, p.alpha, p.G, p.Psurf);
   const double Bi = biot(Ts0, p.R, p.alpha);
@@ -569,6 +580,61 @@ void ThermalSolver::advance_inert(std::size_t k, double interval, const Particle
                              : (interval > 0.0 ? p.Ts_guess
                                                : surface_temperature(T, p.R, p.rho, p.Tg, p.alpha, p.G, p.Psurf));
   out.store(k, q, Ts, Bi, p.lumped, steps);
+}
+
+bool ThermalSolver::relax_at_rest(std::size_t k, const Particle& p, double* T, double interval, double theta,
+                                  const ThermalExchange& out) const {
+  // Flat profile: its spread, and the energy-equivalent uniform temperature Tm.
+  const int N = settings_.cells;
+  const Polynomial& c = material_.specific_heat;
+  const bool constant_cp = c.is_constant();
+  double lo = T[0], hi = T[0], e = 0.0, vsum = 0.0;
+  for (int i = 0; i < N; ++i) {
+    lo = std::min(lo, T[i]);
+    hi = std::max(hi, T[i]);
+    e += unit_volume_[i] * (constant_cp ? T[i] : c.integral(kReferenceTemperature, T[i]));
+    vsum += unit_volume_[i];
+  }
+  if (!(hi - lo <= 0.5 * theta)) return false;
+  const double Tm = constant_cp ? e / vsum : uniform_temperature_for_energy(e / vsum, T[N - 1]);
+  // Weak drive: the surface flux q'' builds at most q'' R / (2 lambda) between surface and
+  // centre (quasi-steady profile, every geometry); a volume source heats uniformly.
+  const double eps = material_.emissivity, sigma = kStefanBoltzmann;
+  const double T3 = Tm * Tm * Tm;
+  const double flux = p.alpha * (p.Tg - Tm) + eps * (p.G - sigma * T3 * Tm) + p.Psurf / p.area;
+  if (!(std::fabs(flux) * p.R <= material_.effective_conductivity(Tm) * theta)) return false;
+  // C dT/dt = P0 - g (T - Tm), exact: the change dT and I = integral of (T - Tm) over the interval.
+  const double C = p.rho * p.vtot * c(Tm);
+  const double P0 = flux * p.area + p.Pvol;
+  const double g = p.area * (p.alpha + 4.0 * eps * sigma * T3);
+  const double r = g * interval / C;
+  double dT, I;
+  if (r > 1e-3) {
+    const double f = -std::expm1(-r);
+    dT = P0 / g * f;
+    I = P0 / g * (interval - f * C / g);
+  } else {  // series (no cancellation); the r^3 terms are below 1e-10 relative
+    dT = P0 * interval / C * (1.0 - r / 2.0 + r * r / 6.0);
+    I = 0.5 * P0 * interval * interval / C * (1.0 - r / 3.0 + r * r / 12.0);
+  }
+  if (!(std::fabs(dT) <= theta)) return false;
+  double q[4];
+  q[0] = p.alpha * p.area * ((p.Tg - Tm) * interval - I);
+  q[1] = eps * p.area * ((p.G - sigma * T3 * Tm) * interval - 4.0 * sigma * T3 * I);
+  q[2] = p.Psurf * interval;
+  q[3] = p.Pvol * interval;
+  // The new uniform profile holds the old energy plus exactly the booked energy.
+  const double per_energy = 1.0 / (p.rho * p.Rn * p.R);  // J -> energy units of e
+  const double Q = (q[0] + q[1] + q[2] + q[3]) * per_energy;
+  const double Tn = constant_cp ? (e + Q / c.coefficients()[0]) / vsum
+                                : uniform_temperature_for_energy((e + Q) / vsum, Tm + dT);
+  if (!(Tn > 0.0) || !std::isfinite(Tn)) return false;
+  for (int i = 0; i < N; ++i) T[i] = Tn;
+  const double Bi = biot(Tn, p.R, p.alpha);
+  const bool lumped = settings_.lumped == LumpedMode::always ||
+                      (settings_.lumped == LumpedMode::automatic && Bi < settings_.biot_lumped);
+  out.store(k, q, Tn, Bi, lumped, 0, true);
+  return true;
 }
 
 }  // namespace xdem

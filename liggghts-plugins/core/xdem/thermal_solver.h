@@ -64,6 +64,11 @@ int cells_for_accuracy(Geometry geometry, double accuracy, double biot);
 // quasi-steady internal profile differs from the mean by Bi theta / 3 at most (slab surface).
 double biot_lumped_for_accuracy(double accuracy);
 constexpr double kDefaultAccuracy = 1e-3;
+// Dormant kinetics (per cell): a first-order reaction is skipped where k(T) kDormantHorizon is
+// below kDormantFraction x species_tolerance, i.e. it would convert less than that fraction of
+// its reactant in 1e6 s (11.6 days; doc/mechanism.md "Dormant kinetics").
+constexpr double kDormantHorizon = 1e6;   // s
+constexpr double kDormantFraction = 1e-3;
 constexpr double kDefaultBiotMax = 100.0;  // Biot bound of the automatic grid when none is known
 
 // Pore gas model of converting particles (eq. 1-4, 13, 15; doc/mechanism.md "Pore gas").
@@ -107,6 +112,12 @@ struct ThermalLoads {
   const double* surface_power = nullptr;       // W into the surface (contact conduction, ...)
   const double* volume_power = nullptr;        // W spread uniformly over the volume
   const double* mass_transfer = nullptr;       // m/s, beta0 of eq. 13 (resolved pore gas); nullptr: Sh = 2, beta0 = D(T_inf)/R
+  // Quiescence threshold theta (K, one value for the batch; 0 = off): an inert particle whose
+  // profile is flat within theta/2, whose surface flux q'' could build an internal difference
+  // q'' R / (2 lambda) of at most theta/2 and whose mean temperature moves by at most theta over
+  // the interval is not solved: it is relaxed as a whole by the exact solution of its energy
+  // balance linearised at its temperature (doc/fix_xdem_conversion.md "Quiescent particles").
+  double quiescence = 0.0;
 };
 
 // Outputs of converting particles (nullptr = not wanted).
@@ -131,8 +142,10 @@ struct ThermalExchange {
   double* biot = nullptr;          // Biot number used for the lumped decision
   int* lumped = nullptr;           // 1 if the particle was treated as lumped
   int* substeps = nullptr;         // internal steps taken (accepted)
+  int* quiescent = nullptr;        // 1 if the particle was at rest (relaxed as a whole, no solve)
   // Write particle k's results into the requested outputs (q: convection, radiation, surface, volume).
-  void store(std::size_t k, const double q[4], double Ts, double Bi, bool lumped_, int steps) const {
+  void store(std::size_t k, const double q[4], double Ts, double Bi, bool lumped_, int steps,
+             bool at_rest = false) const {
     if (q_convection) q_convection[k] = q[0];
     if (q_radiation) q_radiation[k] = q[1];
     if (q_surface) q_surface[k] = q[2];
@@ -141,6 +154,7 @@ struct ThermalExchange {
     if (biot) biot[k] = Bi;
     if (lumped) lumped[k] = lumped_ ? 1 : 0;
     if (substeps) substeps[k] = steps;
+    if (quiescent) quiescent[k] = at_rest ? 1 : 0;
   }
 };
 
@@ -258,6 +272,9 @@ class ThermalSolver {
   Particle particle_view(std::size_t k, const ParticleState& state, const ThermalLoads& loads, bool linear) const;
   void advance_inert(std::size_t k, double interval, const ParticleState& state, const ThermalLoads& loads,
                      const ThermalExchange& out, Work& w) const;
+  // The quiescent path of an inert particle (ThermalLoads::quiescence): false, untouched, if it is not at rest.
+  bool relax_at_rest(std::size_t k, const Particle& p, double* T, double interval, double theta,
+                     const ThermalExchange& out) const;
   // Converting particles (conversion.cpp): set-up, the split step (the splitting order), drying
   // sink of the conduction step, burn-out.
   struct Tally;
@@ -310,6 +327,9 @@ class ThermalSolver {
   double pore_ambient_molar_ = 0.0;     // and their mixture molar mass (kg/mol)
   void setup_pore_ambient();
   void ambient_pore_gas(const double* T, const double* rho, int cells, double* pore) const;  // equilibrium fill
+  // Per reaction: the temperature below which it is dormant, k(T) t_h <= delta (conversion.cpp,
+  // kDormant*): its cells skip the reaction step there.  0 = never dormant (order != 1).
+  std::vector<double> dormant_below_;
   std::vector<double> unit_face_area_;  // r^n G_n at faces j = 0..N for R = 1
   std::vector<double> unit_volume_;     // shell volumes for R = 1
 };
