@@ -596,7 +596,8 @@ bool ThermalSolver::relax_at_rest(std::size_t k, const Particle& p, double* T, d
     vsum += unit_volume_[i];
   }
   if (!(hi - lo <= 0.5 * theta)) return false;
-  const double Tm = constant_cp ? e / vsum : uniform_temperature_for_energy(e / vsum, T[N - 1]);
+  // (a uniform profile keeps its value exactly: a particle in equilibrium does not move by round-off)
+  const double Tm = hi == lo ? lo : (constant_cp ? e / vsum : uniform_temperature_for_energy(e / vsum, T[N - 1]));
   // Weak drive: the surface flux q'' builds at most q'' R / (2 lambda) between surface and
   // centre (quasi-steady profile, every geometry); a volume source heats uniformly.
   const double eps = material_.emissivity, sigma = kStefanBoltzmann;
@@ -626,8 +627,8 @@ bool ThermalSolver::relax_at_rest(std::size_t k, const Particle& p, double* T, d
   // The new uniform profile holds the old energy plus exactly the booked energy.
   const double per_energy = 1.0 / (p.rho * p.Rn * p.R);  // J -> energy units of e
   const double Q = (q[0] + q[1] + q[2] + q[3]) * per_energy;
-  const double Tn = constant_cp ? (e + Q / c.coefficients()[0]) / vsum
-                                : uniform_temperature_for_energy((e + Q) / vsum, Tm + dT);
+  const double Tn = constant_cp ? Tm + Q / (c.coefficients()[0] * vsum)
+                                : (Q == 0.0 ? Tm : uniform_temperature_for_energy((e + Q) / vsum, Tm + dT));
   if (!(Tn > 0.0) || !std::isfinite(Tn)) return false;
   for (int i = 0; i < N; ++i) T[i] = Tn;
   const double Bi = biot(Tn, p.R, p.alpha);
