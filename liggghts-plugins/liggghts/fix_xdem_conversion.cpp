@@ -21,7 +21,7 @@
 #include <algorithm>
 #include <numeric>
 
-#include <chrono>
+#include <ctime>
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
@@ -36,7 +36,7 @@ FixXdemConversion::FixXdemConversion(LAMMPS* lmp, int narg, char** arg)
     : FixPerAtomRows(lmp, narg, arg),
       cells_(10), every_(1), T0_(-1.0), couple_heatflux_(true),
       fix_temp_(nullptr), fix_heatflux_(nullptr), fix_heatsource_(nullptr), fix_ste_(nullptr),
-      last_update_step_(-1), last_substeps_(0), last_lumped_(0), last_update_cpu_(0.0) {
+      last_update_step_(-1), last_substeps_(0), last_lumped_(0), run_cpu_(0.0) {
   for (double& t : totals_) t = 0.0;
   if (!atom->radius_flag || !atom->rmass_flag)
     error->fix_error(FLERR, this, "needs per-particle radius and mass (atom_style granular/sphere)");
@@ -191,8 +191,13 @@ void FixXdemConversion::evaluate_load(Load& l, std::vector<double>& out) {
   else out.assign(nlocal, input->variable->compute_equal(l.ivar));
   // The same range as a constant, at every evaluation; the first bad value on any rank stops all.
   std::string bad;
+  const xdem::KeySpec* spec = keys_.find(l.key);
   for (int i = 0; i < nlocal && bad.empty(); ++i)
     if (atom->mask[i] & groupbit) {
+      if (spec && spec->admits(out[i])) {  // the message is built only for a bad value
+        if (!l.atom) break;
+        continue;
+      }
       try {
         char where[200];
         snprintf(where, sizeof where, "(variable v_%s%s%s at step " BIGINT_FORMAT ", t = %.6g s)", l.spec.variable.c_str(),
@@ -289,25 +294,39 @@ void FixXdemConversion::setup(int) {
   if (!h5_file_.empty()) h5_setup();
 }
 
+namespace {
+double thread_cpu_seconds() {
+  timespec t;
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return double(t.tv_sec) + 1e-9 * double(t.tv_nsec);
+}
+}  // namespace
+
 void FixXdemConversion::end_of_step() {
+  const double cpu_start = thread_cpu_seconds();
+  end_of_step_work();
+  run_cpu_ += thread_cpu_seconds() - cpu_start;
+}
+
+void FixXdemConversion::end_of_step_work() {
   const int nlocal = atom->nlocal;
   const int* mask = atom->mask;
   const double dt = update->dt;
   clock_ += dt;
-  {
-    // The stock equation integrated Temp of these atoms too: this fix owns it.
-    double* Temp = fix_temp_->vector_atom;
-    for (int i = 0; i < nlocal; ++i)
-      if (mask[i] & groupbit) Temp[i] = rows_[i][COL_TS];
-  }
-  if (couple_heatflux_) {
-    const double* qf = fix_heatflux_->vector_atom;
-    const double* qs = fix_heatsource_->vector_atom;
-    for (int i = 0; i < nlocal; ++i)
-      if (mask[i] & groupbit) {
-        rows_[i][col_esurf()] += qf[i] * dt;
-        rows_[i][col_evol()] += qs[i] * dt;
-      }
+  // The stock equation integrated Temp of these atoms by heatFlux and heatSource (final_integrate):
+  // this fix owns Temp.  Where both are 0 the stock step left Temp as it was and there is
+  // nothing to book: the row is not touched (most particles of a bed at rest).
+  double* Temp = fix_temp_->vector_atom;
+  const double* qf = fix_heatflux_->vector_atom;
+  const double* qs = fix_heatsource_->vector_atom;
+  for (int i = 0; i < nlocal; ++i) {
+    if ((qf[i] == 0.0 && qs[i] == 0.0) || !(mask[i] & groupbit)) continue;
+    double* row = rows_[i];
+    Temp[i] = row[COL_TS];
+    if (couple_heatflux_) {
+      row[col_esurf()] += qf[i] * dt;
+      row[col_evol()] += qs[i] * dt;
+    }
   }
   if ((update->ntimestep - last_update_step_) >= every_) {
     const double interval = double(update->ntimestep - last_update_step_) * dt;
@@ -320,6 +339,14 @@ void FixXdemConversion::end_of_step() {
 
 void FixXdemConversion::post_run() {
   if (h5_prepared_) h5_publish();
+  // The fix's own cost (CPU time of its end_of_step, summed over the ranks; other jobs on the
+  // machine do not count): what scripts/bench_quiescence.py compares.
+  double all = 0.0;
+  MPI_Reduce(&run_cpu_, &all, 1, MPI_DOUBLE, MPI_SUM, 0, world);
+  if (comm->me == 0)
+    for (FILE* out : {screen, logfile})
+      if (out) fprintf(out, "fix xdem/conversion: %.6g s CPU in this fix during the run (all ranks)\n", all);
+  run_cpu_ = 0.0;
 }
 
 void FixXdemConversion::reset_timestep(bigint newstep) {
@@ -328,7 +355,6 @@ void FixXdemConversion::reset_timestep(bigint newstep) {
 }
 
 void FixXdemConversion::thermal_update(double interval) {
-  const auto t_start = std::chrono::steady_clock::now();
   const int nlocal = atom->nlocal;
   const int* mask = atom->mask;
   const double* radius = atom->radius;
@@ -501,7 +527,6 @@ void FixXdemConversion::thermal_update(double interval) {
     last_substeps_ += w_sub_[i];
     last_lumped_ += w_lumped_[i];
   }
-  last_update_cpu_ = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
 }
 
 double FixXdemConversion::quiescence_threshold() {

@@ -146,7 +146,8 @@ class FixXdemConversion : public FixPerAtomRows {
   double totals_[4];  // this rank's share of the cumulative energies (J): conv, rad, surf, vol
   int last_substeps_;
   int last_lumped_;
-  double last_update_cpu_;
+  double run_cpu_;  // s CPU of this rank's end_of_step in the current run (printed by post_run)
+  void end_of_step_work();
 
   // Scratch per update, indexed by local atom.
   std::vector<double> w_gasT_, w_alpha_, w_beta_, w_G_, w_psurf_, w_pvol_, w_density_, w_ux_, w_uy_, w_uz_;
