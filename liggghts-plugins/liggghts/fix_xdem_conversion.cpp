@@ -378,16 +378,14 @@ void FixXdemConversion::thermal_update(double interval) {
   w_pvol_.assign(nlocal, 0.0);
   w_density_.resize(nlocal);
   w_active_.assign(nlocal, 0);
-  w_qc_.assign(nlocal, 0.0);
-  w_qr_.assign(nlocal, 0.0);
-  w_qs_.assign(nlocal, 0.0);
-  w_qv_.assign(nlocal, 0.0);
-  w_ts_.assign(nlocal, 0.0);
-  w_bi_.assign(nlocal, 0.0);
-  w_lumped_.assign(nlocal, 0);
-  w_sub_.assign(nlocal, 0);
-  w_rest_.assign(nlocal, 0);
-  std::vector<double> rad(nlocal);
+  // The core writes these for every particle it is given (read below only for those).
+  for (auto* w : {&w_qc_, &w_qr_, &w_qs_, &w_qv_, &w_ts_, &w_bi_}) w->resize(nlocal);
+  for (auto* w : {&w_lumped_, &w_sub_, &w_rest_}) w->resize(nlocal);
+  std::vector<double>& rad = w_radius_;
+  rad.resize(nlocal);
+  // -min, max of the temperatures of the scene (quiescence threshold)
+  const bool radiating = case_.surroundings.radiation_temperature.given && case_.material.emissivity > 0.0;
+  double range[2] = {-T0_, T0_};
   for (int i = 0; i < nlocal; ++i) {
     if (!(mask[i] & groupbit)) continue;
     w_active_[i] = 1;
@@ -403,6 +401,14 @@ void FixXdemConversion::thermal_update(double interval) {
     w_alpha_[i] = film.alpha;
     w_G_[i] = film.G;
     w_beta_[i] = film.beta;
+    if (quiescence_) {
+      const double t[5] = {w_gasT_[i], rows_[i][COL_TS], rows_[i][COL_TC], rows_[i][COL_TM],
+                           radiating ? std::pow(film.G / xdem::kStefanBoltzmann, 0.25) : T0_};
+      for (double x : t) {
+        range[0] = std::max(range[0], -x);
+        range[1] = std::max(range[1], x);
+      }
+    }
     if (interval > 0.0) {
       // Energy received from other fixes since the last update, applied as constant power.
       w_psurf_[i] = rows_[i][col_esurf()] / interval;
@@ -423,7 +429,7 @@ void FixXdemConversion::thermal_update(double interval) {
   loads.incident_radiation = w_G_.data();
   loads.surface_power = w_psurf_.data();
   loads.volume_power = w_pvol_.data();
-  loads.quiescence = quiescence_threshold();
+  loads.quiescence = quiescence_threshold(range);
   std::vector<double> c_gas, c_h, c_q, c_m, c_r, c_held;
   std::vector<int> c_pore;
   xdem::ConversionExchange cx;
@@ -522,34 +528,26 @@ void FixXdemConversion::thermal_update(double interval) {
       if (update_radius_ && c_r[i] > 0.0 && c_r[i] < atom->radius[i]) atom->radius[i] = c_r[i];
     }
     record_radius_mass(i);
-    refresh_outputs(i, w_ts_[i], w_bi_[i], w_lumped_[i]);
+    if (w_rest_[i]) {  // a particle at rest has a uniform profile: centre = mean = surface
+      double* row = rows_[i];
+      row[COL_TS] = row[COL_TC] = row[COL_TM] = w_ts_[i];
+      row[COL_BIOT] = w_bi_[i];
+      row[COL_LUMPED] = w_lumped_[i];
+    } else {
+      refresh_outputs(i, w_ts_[i], w_bi_[i], w_lumped_[i]);
+    }
     Temp[i] = w_ts_[i];
     last_substeps_ += w_sub_[i];
     last_lumped_ += w_lumped_[i];
   }
 }
 
-double FixXdemConversion::quiescence_threshold() {
+double FixXdemConversion::quiescence_threshold(const double range_local[2]) {
   // accuracy x the span of the scene: initial, gas and radiation temperatures and the
   // particles' own (surface, centre, mean), over the whole group (collective).
   if (!quiescence_ || converting_) return 0.0;
-  double range[2] = {-T0_, T0_};  // -min, max
-  const bool radiating = case_.surroundings.radiation_temperature.given && case_.material.emissivity > 0.0;
-  for (int i = 0; i < atom->nlocal; ++i) {
-    if (!w_active_[i]) continue;
-    const double t[4] = {w_gasT_[i], rows_[i][COL_TS], rows_[i][COL_TC], rows_[i][COL_TM]};
-    for (double x : t) {
-      range[0] = std::max(range[0], -x);
-      range[1] = std::max(range[1], x);
-    }
-    if (radiating) {
-      const double Tr = std::pow(w_G_[i] / xdem::kStefanBoltzmann, 0.25);
-      range[0] = std::max(range[0], -Tr);
-      range[1] = std::max(range[1], Tr);
-    }
-  }
   double all[2];
-  MPI_Allreduce(range, all, 2, MPI_DOUBLE, MPI_MAX, world);
+  MPI_Allreduce(range_local, all, 2, MPI_DOUBLE, MPI_MAX, world);
   return case_.accuracy * (all[1] + all[0]);
 }
 

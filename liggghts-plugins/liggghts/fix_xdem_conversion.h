@@ -138,7 +138,7 @@ class FixXdemConversion : public FixPerAtomRows {
   // Quiescence (inert particles; doc "Quiescent particles"): particles at rest are relaxed as a
   // whole.  The threshold is accuracy x the temperature span of the group now (rank-independent).
   bool quiescence_ = true;
-  double quiescence_threshold();
+  double quiescence_threshold(const double range_local[2]);  // from this rank's -min, max
   int last_at_rest_ = 0, last_updated_ = 0;
   std::vector<int> w_rest_;
 
@@ -151,7 +151,7 @@ class FixXdemConversion : public FixPerAtomRows {
 
   // Scratch per update, indexed by local atom.
   std::vector<double> w_gasT_, w_alpha_, w_beta_, w_G_, w_psurf_, w_pvol_, w_density_, w_ux_, w_uy_, w_uz_;
-  std::vector<double> w_qc_, w_qr_, w_qs_, w_qv_, w_ts_, w_bi_;
+  std::vector<double> w_qc_, w_qr_, w_qs_, w_qv_, w_ts_, w_bi_, w_radius_;
   std::vector<int> w_lumped_, w_sub_;
   std::vector<char> w_active_;
 };

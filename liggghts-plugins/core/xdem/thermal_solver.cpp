@@ -162,6 +162,7 @@ ThermalSolver::ThermalSolver(Geometry geometry, const ThermalMaterial& material,
   for (int j = 0; j <= N; ++j) unit_face_area_[j] = G * std::pow(double(j) / N, n);
   for (int i = 0; i < N; ++i)
     unit_volume_[i] = G * (std::pow(double(i + 1) / N, n + 1) - std::pow(double(i) / N, n + 1)) / (n + 1);
+  for (int i = 0; i < N; ++i) unit_volume_sum_ += unit_volume_[i];
 }
 
 double ThermalSolver::volume(double R) const {
@@ -588,16 +589,22 @@ bool ThermalSolver::relax_at_rest(std::size_t k, const Particle& p, double* T, d
   const int N = settings_.cells;
   const Polynomial& c = material_.specific_heat;
   const bool constant_cp = c.is_constant();
-  double lo = T[0], hi = T[0], e = 0.0, vsum = 0.0;
-  for (int i = 0; i < N; ++i) {
-    lo = std::min(lo, T[i]);
-    hi = std::max(hi, T[i]);
-    e += unit_volume_[i] * (constant_cp ? T[i] : c.integral(kReferenceTemperature, T[i]));
-    vsum += unit_volume_[i];
+  // Every cell within theta/4 of the centre: spread <= theta/2 (independent tests, no chain).
+  const double T0 = T[0], quarter = 0.25 * theta;
+  bool flat = true, uniform = true;
+  for (int i = 1; i < N; ++i) {
+    const double d = T[i] - T0;
+    flat &= std::fabs(d) <= quarter;
+    uniform &= d == 0.0;
   }
-  if (!(hi - lo <= 0.5 * theta)) return false;
-  // (a uniform profile keeps its value exactly: a particle in equilibrium does not move by round-off)
-  const double Tm = hi == lo ? lo : (constant_cp ? e / vsum : uniform_temperature_for_energy(e / vsum, T[N - 1]));
+  if (!flat) return false;
+  const double vsum = unit_volume_sum_;
+  double e = 0.0;
+  if (!uniform)
+    for (int i = 0; i < N; ++i) e += unit_volume_[i] * (constant_cp ? T[i] : c.integral(kReferenceTemperature, T[i]));
+  else  // (a uniform profile keeps its value exactly: a particle in equilibrium does not move by round-off)
+    e = vsum * (constant_cp ? T0 : c.integral(kReferenceTemperature, T0));
+  const double Tm = uniform ? T0 : (constant_cp ? e / vsum : uniform_temperature_for_energy(e / vsum, T[N - 1]));
   // Weak drive: the surface flux q'' builds at most q'' R / (2 lambda) between surface and
   // centre (quasi-steady profile, every geometry); a volume source heats uniformly.
   const double eps = material_.emissivity, sigma = kStefanBoltzmann;
@@ -630,7 +637,8 @@ bool ThermalSolver::relax_at_rest(std::size_t k, const Particle& p, double* T, d
   const double Tn = constant_cp ? Tm + Q / (c.coefficients()[0] * vsum)
                                 : (Q == 0.0 ? Tm : uniform_temperature_for_energy((e + Q) / vsum, Tm + dT));
   if (!(Tn > 0.0) || !std::isfinite(Tn)) return false;
-  for (int i = 0; i < N; ++i) T[i] = Tn;
+  if (!uniform || Tn != Tm)
+    for (int i = 0; i < N; ++i) T[i] = Tn;
   const double Bi = biot(Tn, p.R, p.alpha);
   const bool lumped = settings_.lumped == LumpedMode::always ||
                       (settings_.lumped == LumpedMode::automatic && Bi < settings_.biot_lumped);

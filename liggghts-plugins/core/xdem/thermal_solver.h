@@ -332,6 +332,7 @@ class ThermalSolver {
   std::vector<double> dormant_below_;
   std::vector<double> unit_face_area_;  // r^n G_n at faces j = 0..N for R = 1
   std::vector<double> unit_volume_;     // shell volumes for R = 1
+  double unit_volume_sum_ = 0.0;        // their sum (as the profile means add them)
 };
 
 }  // namespace xdem
