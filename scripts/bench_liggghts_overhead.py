@@ -275,6 +275,19 @@ def settle(a, runs_dir):
     return restart
 
 
+def thermo_rows(text):
+    """The thermo rows of six numbers (step atoms ke and three fix outputs) in a screen text."""
+    rows = []
+    for line in text.splitlines():
+        p = line.split()
+        if len(p) == 6 and p[0].isdigit():
+            try:
+                rows.append([float(x) for x in p])
+            except ValueError:
+                pass
+    return rows
+
+
 def parse_run(out):
     m = LOOP_RE.search(out)
     if not m:
@@ -284,14 +297,7 @@ def parse_run(out):
     for k, v in PART_RE.findall(tail):
         r[k.lower()] = float(v)
     # thermo rows: step atoms ke [xc[6] xc[7] xc[8]]; the first row is the setup row
-    rows = []
-    for line in out[:m.start()].splitlines():
-        p = line.split()
-        if len(p) == 6 and p[0].isdigit():
-            try:
-                rows.append([float(x) for x in p])
-            except ValueError:
-                pass
+    rows = thermo_rows(out[:m.start()])
     # the setup row and rows before the first update (f_xc[8] = 0) say nothing of the updates
     rows = [x for x in rows[1:] if x[5] > 0]
     if rows:

@@ -91,16 +91,8 @@ def parse_args(argv):
 
 def thermo_rows(screen):
     """Thermo rows step atoms ke lumped T_mean active_fraction (after the setup row)."""
-    rows = []
     m = blo.LOOP_RE.search(screen)
-    for line in screen[:m.start() if m else len(screen)].splitlines():
-        p = line.split()
-        if len(p) == 6 and p[0].isdigit():
-            try:
-                rows.append([float(x) for x in p])
-            except ValueError:
-                pass
-    return rows[1:]
+    return blo.thermo_rows(screen[:m.start() if m else len(screen)])[1:]
 
 
 def read_end_temperatures(path):
