@@ -8,8 +8,9 @@
 //   RESULT batch_bench particles=... cells=... us_per_particle_trbdf2_adaptive=...
 //     us_per_particle_trbdf2_step=... us_per_particle_euler_step=...
 //     us_per_particle_trbdf2_adaptive_1s=... us_per_particle_lumped=...
-//     steps_per_update_trbdf2_adaptive=... trbdf2_step_over_trbdf2_adaptive=...
-//     euler_step_over_trbdf2_adaptive=... lumped_over_trbdf2_adaptive=...
+//     us_per_particle_at_rest=... steps_per_update_trbdf2_adaptive=... trbdf2_step_over_trbdf2_adaptive=...
+//     euler_step_over_trbdf2_adaptive=... lumped_over_trbdf2_adaptive=... at_rest_over_trbdf2_adaptive=...
+// (at_rest: particles in equilibrium with their gas, quiescence threshold 0.5 K: no solve)
 #include "xdem/thermal_solver.h"
 
 #include <algorithm>
@@ -29,6 +30,7 @@ struct Mode {
   double time_step;  // 0 = adaptive
   xdem::LumpedMode lumped;
   double interval;   // s per update (DEM dt x every)
+  bool at_rest = false;  // particles in equilibrium with their gas, quiescence on (theta 0.5 K)
 };
 
 // CPU time of the process: other jobs on a shared machine do not count.  One call per
@@ -72,7 +74,10 @@ int main(int argc, char** argv) {
       {"euler  one step, 1e-3 s update", "euler_step", xdem::TimeScheme::euler, 1e-3, xdem::LumpedMode::never, 1e-3},
       {"trbdf2 adaptive, 1 s update", "trbdf2_adaptive_1s", xdem::TimeScheme::trbdf2, 0.0, xdem::LumpedMode::never, 1.0},
       {"lumped one step, 1e-3 s update", "lumped", xdem::TimeScheme::trbdf2, 1e-3, xdem::LumpedMode::always, 1e-3},
+      {"at rest (quiescence), 1e-3 s update", "at_rest", xdem::TimeScheme::trbdf2, 0.0, xdem::LumpedMode::never, 1e-3,
+       true},
   };
+  std::vector<double> T_rest(n, 300.0);  // the gas of the particles at rest: their own temperature
   std::printf("xdem-batch-bench: %ld particles, %d cells, best of %d (CPU time)\n", n, cells, repeats);
   std::printf("%-34s %14s %14s %12s\n", "mode", "ns/particle", "steps/update", "rel. cost");
   double ref = 0.0;
@@ -93,10 +98,11 @@ int main(int argc, char** argv) {
     st.radius = R.data();
     st.step_hint = hint.data();
     xdem::ThermalLoads loads;
-    loads.gas_temperature = Tg.data();
+    loads.gas_temperature = m.at_rest ? T_rest.data() : Tg.data();
     loads.alpha = alpha.data();
     loads.incident_radiation = G.data();
-    loads.surface_power = Ps.data();
+    loads.surface_power = m.at_rest ? zero.data() : Ps.data();
+    loads.quiescence = m.at_rest ? 0.5 : 0.0;
     xdem::ThermalExchange ex;
     ex.substeps = sub.data();
     double best = 1e300;
