@@ -210,6 +210,7 @@ class LiggghtsConversionBadInput(unittest.TestCase):
         self.check_error(self.GOOD.replace("initial_temperature 300", "initial_temperature -1"),
                          "initial_temperature")
         self.check_error(self.GOOD + " cells", "cells")
+        self.check_error(self.GOOD + " quiescence maybe", "quiescence", "on")
 
     def test_lumped_auto_without_own_convection_warns(self):
         # heat through heatFlux only (the coupled case): auto would lump every particle
