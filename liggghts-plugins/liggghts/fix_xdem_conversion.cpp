@@ -21,7 +21,7 @@
 #include <algorithm>
 #include <numeric>
 
-#include <chrono>
+#include <ctime>
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
@@ -36,7 +36,7 @@ FixXdemConversion::FixXdemConversion(LAMMPS* lmp, int narg, char** arg)
     : FixPerAtomRows(lmp, narg, arg),
       cells_(10), every_(1), T0_(-1.0), couple_heatflux_(true),
       fix_temp_(nullptr), fix_heatflux_(nullptr), fix_heatsource_(nullptr), fix_ste_(nullptr),
-      last_update_step_(-1), last_substeps_(0), last_lumped_(0), last_update_cpu_(0.0) {
+      last_update_step_(-1), last_substeps_(0), last_lumped_(0), run_cpu_(0.0) {
   for (double& t : totals_) t = 0.0;
   if (!atom->radius_flag || !atom->rmass_flag)
     error->fix_error(FLERR, this, "needs per-particle radius and mass (atom_style granular/sphere)");
@@ -49,6 +49,7 @@ FixXdemConversion::FixXdemConversion(LAMMPS* lmp, int narg, char** arg)
   keys_.add("update_mass", K::yes_no).preset(1);
   keys_.add("update_radius", K::yes_no).preset(1);
   keys_.add("couple_heat_flux", K::yes_no).preset(1);
+  keys_.add("quiescence", K::choice).preset("on").choices = {"on", "off"};
   keys_.add("h5_file", K::text);
   keys_.add("h5_every", K::integer, "steps").at_least(1).at_most(1e9).need("h5_file");
   keys_.add("h5_fields", K::text).need("h5_file");
@@ -74,6 +75,7 @@ FixXdemConversion::FixXdemConversion(LAMMPS* lmp, int narg, char** arg)
   update_mass_ = kv.flag("update_mass");
   update_radius_ = kv.flag("update_radius");
   couple_heatflux_ = kv.flag("couple_heat_flux");
+  quiescence_ = kv.word("quiescence") == "on";
   h5_file_ = kv.word("h5_file");
   h5_every_ = int(kv.integer("h5_every"));
   for (std::size_t a = 0, b; a <= kv.word("h5_fields").size(); a = b + 1) {  // comma-separated
@@ -130,12 +132,13 @@ FixXdemConversion::FixXdemConversion(LAMMPS* lmp, int narg, char** arg)
   peratom_freq = 1;
   scalar_flag = 1;
   vector_flag = 1;
-  size_vector = converting_ ? 12 + ngas_ + (npore_ ? 1 : 0) : 8;
+  size_vector = (converting_ ? 12 + ngas_ + (npore_ ? 1 : 0) : 8) + 1;  // + active fraction (last)
   global_freq = 1;
   extscalar = 1;
   extvector = -1;
   extlist = new int[size_vector];
   for (int k = 0; k < size_vector; ++k) extlist[k] = (k < 5 || (k >= 8 && k != 11)) ? 1 : 0;
+  extlist[size_vector - 1] = 0;
   restart_global = 1;
   restart_peratom = 1;
   create_attribute = 1;
@@ -181,8 +184,13 @@ void FixXdemConversion::evaluate_load(Load& l, std::vector<double>& out) {
   else out.assign(nlocal, input->variable->compute_equal(l.ivar));
   // The same range as a constant, at every evaluation; the first bad value on any rank stops all.
   std::string bad;
+  const xdem::KeySpec* spec = keys_.find(l.key);
   for (int i = 0; i < nlocal && bad.empty(); ++i)
     if (atom->mask[i] & groupbit) {
+      if (spec && spec->admits(out[i])) {  // the message is built only for a bad value
+        if (!l.atom) break;
+        continue;
+      }
       try {
         char where[200];
         snprintf(where, sizeof where, "(variable v_%s%s%s at step " BIGINT_FORMAT ", t = %.6g s)", l.spec.variable.c_str(),
@@ -291,25 +299,39 @@ void FixXdemConversion::setup(int) {
   if (!h5_file_.empty()) h5_setup();
 }
 
+namespace {
+double thread_cpu_seconds() {
+  timespec t;
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return double(t.tv_sec) + 1e-9 * double(t.tv_nsec);
+}
+}  // namespace
+
 void FixXdemConversion::end_of_step() {
+  const double cpu_start = thread_cpu_seconds();
+  end_of_step_work();
+  run_cpu_ += thread_cpu_seconds() - cpu_start;
+}
+
+void FixXdemConversion::end_of_step_work() {
   const int nlocal = atom->nlocal;
   const int* mask = atom->mask;
   const double dt = update->dt;
   clock_ += dt;
-  {
-    // The stock equation integrated Temp of these atoms too: this fix owns it.
-    double* Temp = fix_temp_->vector_atom;
-    for (int i = 0; i < nlocal; ++i)
-      if (mask[i] & groupbit) Temp[i] = rows_[i][COL_TS];
-  }
-  if (couple_heatflux_) {
-    const double* qf = fix_heatflux_->vector_atom;
-    const double* qs = fix_heatsource_->vector_atom;
-    for (int i = 0; i < nlocal; ++i)
-      if (mask[i] & groupbit) {
-        rows_[i][col_esurf()] += qf[i] * dt;
-        rows_[i][col_evol()] += qs[i] * dt;
-      }
+  // The stock equation integrated Temp of these atoms by heatFlux and heatSource (final_integrate):
+  // this fix owns Temp.  Where both are 0 the stock step left Temp as it was and there is
+  // nothing to book: the row is not touched (most particles of a bed at rest).
+  double* Temp = fix_temp_->vector_atom;
+  const double* qf = fix_heatflux_->vector_atom;
+  const double* qs = fix_heatsource_->vector_atom;
+  for (int i = 0; i < nlocal; ++i) {
+    if ((qf[i] == 0.0 && qs[i] == 0.0) || !(mask[i] & groupbit)) continue;
+    double* row = rows_[i];
+    Temp[i] = row[COL_TS];
+    if (couple_heatflux_) {
+      row[col_esurf()] += qf[i] * dt;
+      row[col_evol()] += qs[i] * dt;
+    }
   }
   if ((update->ntimestep - last_update_step_) >= every_) {
     const double interval = double(update->ntimestep - last_update_step_) * dt;
@@ -322,6 +344,14 @@ void FixXdemConversion::end_of_step() {
 
 void FixXdemConversion::post_run() {
   if (h5_prepared_) h5_publish();
+  // The fix's own cost (CPU time of its end_of_step, summed over the ranks; other jobs on the
+  // machine do not count): what scripts/bench_quiescence.py compares.
+  double all = 0.0;
+  MPI_Reduce(&run_cpu_, &all, 1, MPI_DOUBLE, MPI_SUM, 0, world);
+  if (comm->me == 0)
+    for (FILE* out : {screen, logfile})
+      if (out) fprintf(out, "fix xdem/conversion: %.6g s CPU in this fix during the run (all ranks)\n", all);
+  run_cpu_ = 0.0;
 }
 
 void FixXdemConversion::reset_timestep(bigint newstep) {
@@ -330,7 +360,6 @@ void FixXdemConversion::reset_timestep(bigint newstep) {
 }
 
 void FixXdemConversion::thermal_update(double interval) {
-  const auto t_start = std::chrono::steady_clock::now();
   const int nlocal = atom->nlocal;
   const int* mask = atom->mask;
   const double* radius = atom->radius;
@@ -354,15 +383,11 @@ void FixXdemConversion::thermal_update(double interval) {
   w_pvol_.assign(nlocal, 0.0);
   w_density_.resize(nlocal);
   w_active_.assign(nlocal, 0);
-  w_qc_.assign(nlocal, 0.0);
-  w_qr_.assign(nlocal, 0.0);
-  w_qs_.assign(nlocal, 0.0);
-  w_qv_.assign(nlocal, 0.0);
-  w_ts_.assign(nlocal, 0.0);
-  w_bi_.assign(nlocal, 0.0);
-  w_lumped_.assign(nlocal, 0);
-  w_sub_.assign(nlocal, 0);
-  std::vector<double> rad(nlocal);
+  // The core writes these for every particle it is given (read below only for those).
+  for (auto* w : {&w_qc_, &w_qr_, &w_qs_, &w_qv_, &w_ts_, &w_bi_}) w->resize(nlocal);
+  for (auto* w : {&w_lumped_, &w_sub_, &w_rest_}) w->resize(nlocal);
+  std::vector<double>& rad = w_radius_;
+  rad.resize(nlocal);
   // The coupled gas ambient replaces the keywords' for the particles that have one.
   w_held_.assign(nlocal, 0.0);
   w_pressure_.assign(nlocal, converting_ ? solver_->conversion().pressure : 0.0);
@@ -372,6 +397,9 @@ void FixXdemConversion::thermal_update(double interval) {
       for (int g = 0; g < ngas_ && g < int(solver_->conversion().ambient_fractions.size()); ++g)
         w_fractions_[std::size_t(i) * ngas_ + g] = solver_->conversion().ambient_fractions[g];
   bool coupled = false;
+  // -min, max of the temperatures of the scene (quiescence threshold)
+  const bool radiating = case_.surroundings.radiation_temperature.given && case_.material.emissivity > 0.0;
+  double range[2] = {-T0_, T0_};
   for (int i = 0; i < nlocal; ++i) {
     if (!(mask[i] & groupbit)) continue;
     w_active_[i] = 1;
@@ -402,6 +430,14 @@ void FixXdemConversion::thermal_update(double interval) {
     } else if (npore_ && !case_.film_mass_transfer()) {
       w_beta_[i] = solver_->default_mass_transfer(radius[i], w_gasT_[i]);
     }
+    if (quiescence_) {
+      const double t[5] = {w_gasT_[i], rows_[i][COL_TS], rows_[i][COL_TC], rows_[i][COL_TM],
+                           radiating ? std::pow(film.G / xdem::kStefanBoltzmann, 0.25) : T0_};
+      for (double x : t) {
+        range[0] = std::max(range[0], -x);
+        range[1] = std::max(range[1], x);
+      }
+    }
     if (interval > 0.0) {
       // Energy received from other fixes since the last update, applied as constant power.
       w_psurf_[i] = rows_[i][col_esurf()] / interval;
@@ -426,6 +462,7 @@ void FixXdemConversion::thermal_update(double interval) {
     loads.held_alpha = w_held_.data();
     if (converting_) loads.pressure = w_pressure_.data();
   }
+  loads.quiescence = quiescence_threshold(range);
   std::vector<double> c_gas, c_h, c_q, c_m, c_r, c_held;
   std::vector<int> c_pore;
   xdem::ConversionExchange cx;
@@ -464,6 +501,7 @@ void FixXdemConversion::thermal_update(double interval) {
   ex.biot = w_bi_.data();
   ex.lumped = w_lumped_.data();
   ex.substeps = w_sub_.data();
+  ex.quiescent = w_rest_.data();
   try {
     if (nlocal) solver_->advance(std::size_t(nlocal), interval, st, loads, ex, cx);
   } catch (const xdem::ParticleError& e) {
@@ -482,8 +520,11 @@ void FixXdemConversion::thermal_update(double interval) {
   last_substeps_ = 0;
   last_lumped_ = 0;
   last_pore_steps_ = 0;
+  last_at_rest_ = last_updated_ = 0;
   for (int i = 0; i < nlocal; ++i) {
     if (!w_active_[i]) continue;
+    ++last_updated_;
+    last_at_rest_ += w_rest_[i];
     if (interval > 0.0) {
       totals_[0] += w_qc_[i];
       totals_[1] += w_qr_[i];
@@ -521,12 +562,27 @@ void FixXdemConversion::thermal_update(double interval) {
       if (update_radius_ && c_r[i] > 0.0 && c_r[i] < atom->radius[i]) atom->radius[i] = c_r[i];
     }
     record_radius_mass(i);
-    refresh_outputs(i, w_ts_[i], w_bi_[i], w_lumped_[i]);
+    if (w_rest_[i]) {  // a particle at rest has a uniform profile: centre = mean = surface
+      double* row = rows_[i];
+      row[COL_TS] = row[COL_TC] = row[COL_TM] = w_ts_[i];
+      row[COL_BIOT] = w_bi_[i];
+      row[COL_LUMPED] = w_lumped_[i];
+    } else {
+      refresh_outputs(i, w_ts_[i], w_bi_[i], w_lumped_[i]);
+    }
     Temp[i] = w_ts_[i];
     last_substeps_ += w_sub_[i];
     last_lumped_ += w_lumped_[i];
   }
-  last_update_cpu_ = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
+}
+
+double FixXdemConversion::quiescence_threshold(const double range_local[2]) {
+  // accuracy x the span of the scene: initial, gas and radiation temperatures and the
+  // particles' own (surface, centre, mean), over the whole group (collective).
+  if (!quiescence_ || converting_) return 0.0;
+  double all[2];
+  MPI_Allreduce(range_local, all, 2, MPI_DOUBLE, MPI_MAX, world);
+  return case_.accuracy * (all[1] + all[0]);
 }
 
 void FixXdemConversion::record_radius_mass(int i) {
@@ -684,6 +740,12 @@ double FixXdemConversion::particle_energy(int i) const {
 
 double FixXdemConversion::compute_vector(int n) {
   if (n == 0) return compute_scalar();
+  if (n == size_vector - 1) {
+    // Fraction of the group's particles solved in the last update (the rest were at rest).
+    double local[2] = {double(last_updated_ - last_at_rest_), double(last_updated_)}, all[2];
+    MPI_Allreduce(local, all, 2, MPI_DOUBLE, MPI_SUM, world);
+    return all[1] > 0.0 ? all[0] / all[1] : 1.0;
+  }
   if (converting_ && n >= 8) {
     // 9: released mass, 10: reaction heat, 11: released enthalpy (cumulative), 12: pore-gas
     // steps of the last update, 13..: released mass per gas species.

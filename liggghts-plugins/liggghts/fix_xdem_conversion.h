@@ -152,16 +152,24 @@ class FixXdemConversion : public FixPerAtomRows {
   void h5_output();
   void h5_publish();
 
+  // Quiescence (inert particles; doc "Quiescent particles"): particles at rest are relaxed as a
+  // whole.  The threshold is accuracy x the temperature span of the group now (rank-independent).
+  bool quiescence_ = true;
+  double quiescence_threshold(const double range_local[2]);  // from this rank's -min, max
+  int last_at_rest_ = 0, last_updated_ = 0;
+  std::vector<int> w_rest_;
+
   bigint last_update_step_;
   double totals_[4];  // this rank's share of the cumulative energies (J): conv, rad, surf, vol
   int last_substeps_;
   int last_lumped_;
-  double last_update_cpu_;
+  double run_cpu_;  // s CPU of this rank's end_of_step in the current run (printed by post_run)
+  void end_of_step_work();
 
   // Scratch per update, indexed by local atom.
   std::vector<double> w_gasT_, w_alpha_, w_beta_, w_G_, w_psurf_, w_pvol_, w_density_, w_ux_, w_uy_, w_uz_;
   std::vector<double> w_held_, w_pressure_, w_fractions_;  // coupled gas ambient (set_gas_ambient)
-  std::vector<double> w_qc_, w_qr_, w_qs_, w_qv_, w_ts_, w_bi_;
+  std::vector<double> w_qc_, w_qr_, w_qs_, w_qv_, w_ts_, w_bi_, w_radius_;
   std::vector<int> w_lumped_, w_sub_;
   std::vector<char> w_active_;
 };
