@@ -216,8 +216,18 @@ int ThermalSolver::integrate(Particle& p, double interval, double tol, double* h
       if (h < 1e-14 * std::max(interval, 1e-300)) {
         // Three causes, three messages (radius for the scale of the particle).
         const std::string at = " down to a step of " + fmt(hs) + " s (radius " + fmt(p.R) + " m)";
-        if (rejected == 2)
-          throw ParticleError("advance: the step fails at every size" + at + ": " + failure, t);
+        if (rejected == 2) {
+          // Held powers are explicit over the whole interval: one that takes out more heat than
+          // the particle holds drives a cell to 0 K at any step size, which no step control can
+          // help (the coupled bed at 1000 K: -1.4e5 W on a 6 mm sphere from a gas solution gone unbounded).
+          std::string loads = "; surroundings: gas " + fmt(p.Tg) + " K, alpha " + fmt(p.alpha) +
+                              " W/(m2 K), held surface power " + fmt(p.Psurf) + " W, held volume power " +
+                              fmt(p.Pvol) + " W";
+          if (p.Psurf + p.Pvol < 0.0)
+            loads += " (a held power that takes out more heat than the surface cells hold fails at any step: check "
+                     "the heat the coupling or the contacts send)";
+          throw ParticleError("advance: the step fails at every size" + at + ": " + failure + loads, t);
+        }
         if (rejected == 1)
           throw ParticleError(std::string("advance: the local error estimate of ") + p.err_term +
                                   " is not finite" + at + "; check the property polynomials, the loads and "
