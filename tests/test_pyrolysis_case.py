@@ -10,6 +10,7 @@ Every figure is a balance of independent books: the particles' own cumulative re
 (thermo.gas, checked here against the surrogate formulas written in this file) and the gas
 energy balance (energy.dat)."""
 import concurrent.futures
+import importlib.util
 import os
 import shutil
 import subprocess
@@ -32,8 +33,8 @@ import element_balance as eb  # noqa: E402
 
 # 200 s of gas at 800 K on particles starting at 370 K (just below boiling): they dry and
 # their outer shells pyrolyse, so vapour, gas and tar are all released and tar cracks in the
-# gas.  (At 900-1000 K the particle solver fails in the first seconds on this sparse bed:
-# "the step fails at every size", README "Limits".)
+# gas.  (At 900-1000 K with the defaults the gas solution goes unbounded and the run stops:
+# HotGas below and README "Limits".)
 SET = "T0=370 T_start=800 T_end=800 t_ramp=1 t_end=200 write_every=200"
 NPARTICLES = 30
 RANKS = {"1x1": (1, 1), "2x1": (2, 1), "1x2": (1, 2)}   # (DEM, CFD)
@@ -173,6 +174,55 @@ class PyrolysisCaseReduced(unittest.TestCase):
             tu.report("pyrolysis (reduced) %s vs 1x1: bed mass %.1e of the loss, species outflow %.1e" % (k, dm, ds))
             self.assertLess(dm, 1e-10)
             self.assertLess(ds, 1e-10)
+
+
+class HotGas(unittest.TestCase):
+    """The reported failure: wet beech at 300 K under 1000 K nitrogen, 150 s.  With the
+    defaults (fluid step 1 s, linearUpwind enthalpy) the gas went below 200 K from fluid step
+    3 and the run stopped at step 5 (the particle got -1.4e5 W held); with fluid steps of
+    0.2 s and upwind enthalpy (README "Limits") it runs, bounded."""
+    SET = "T_start=1000 T_end=1000 t_ramp=1 t_end=150 every=2 h_upwind=1 write_every=150"
+
+    @classmethod
+    def setUpClass(cls):
+        tu.require_binaries(*xc.BINARIES)
+        top = tempfile.mkdtemp(prefix="xdem-pyrolysis-hot-")
+        fill = os.path.join(top, "fill")
+        os.makedirs(fill)
+        subprocess.run([os.path.join(xc.build_dir(), "bin", "liggghts-xdem"), "-in",
+                        os.path.join(xc.ROOT, "cases", "packed-bed-pyrolysis-decoupled", "in.fill"),
+                        "-var", "px", "1", "-var", "nparticles", str(NPARTICLES), "-log", "log.fill"],
+                       cwd=fill, stdout=subprocess.DEVNULL, stderr=subprocess.STDOUT, check=True, timeout=600)
+        cls.work = os.path.join(top, "packed-bed-pyrolysis")
+        copy_case(cls.work)
+        env = dict(os.environ, XDEM_ROOT=xc.ROOT, XDEM_BUILD=xc.build_dir(), NP="1", CFD_NP="1", SET=cls.SET,
+                   BED=os.path.join(fill, "bed.restart"), MECHS="gronli")
+        cls.proc = subprocess.run(["bash", "Allrun"], cwd=cls.work, env=env, stdout=subprocess.PIPE,
+                                  stderr=subprocess.STDOUT, text=True, errors="replace", timeout=900)
+
+    def test_runs_bounded_books_close(self):
+        self.assertEqual(self.proc.returncode, 0, self.proc.stdout[-3000:])
+        run = os.path.join(self.work, "run-gronli")
+        with open(os.path.join(run, "cfd", "log.xdemFoam"), errors="replace") as f:
+            self.assertNotIn("out of temperature range", f.read())   # gas within [200, 5000] K
+        spec = importlib.util.spec_from_file_location("pyrolysis_plot", os.path.join(CASE, "plot.py"))
+        plot = importlib.util.module_from_spec(spec)   # the case's plot.py (other cases have one too)
+        spec.loader.exec_module(plot)
+        b = plot.balances(run)
+        self.assertEqual(len(b["bed"]), 750)          # 150 s in fluid steps of 0.2 s
+        self.assertGreater(b["lost"], 0.05 * b["bed"][0, 1])   # dries (10 % water) and pyrolyses
+        # the same books as the reduced run, same round-off arguments
+        self.assertLess(abs(b["lost"] - b["released_total"]) / b["lost"], 1e-12)
+        self.assertLess(abs(b["gas"]["gap"]) / b["gas"]["released"], 1e-10)
+        self.assertLess(b["energy_residual"], 1e-10)
+        # no particle cell above the gas (dump: f_xc[1..3] = surface, centre, mean T)
+        with open(os.path.join(run, "dump.pyrolysis")) as f:
+            T = np.array([[float(x) for x in l.split()[6:9]] for l in f if len(l.split()) == 9 and l[0].isdigit()])
+        tu.report("pyrolysis at 1000 K: lost %.4e kg (%.2f %% of the bed), particle T %.1f..%.1f K, gas balance "
+                  "%.1e, energy residual %.1e" % (b["lost"], 100 * b["lost"] / b["bed"][0, 1], T.min(), T.max(),
+                                                  abs(b["gas"]["gap"]) / b["gas"]["released"], b["energy_residual"]))
+        self.assertLess(T.max(), 1000.0 + 1e-6)
+        self.assertGreater(T.min(), 299.0)
 
 
 if __name__ == "__main__":
