@@ -18,6 +18,7 @@ import unittest
 import numpy as np
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import xdem_testutil as tu  # noqa: E402
 from test_python_module import import_xdem  # noqa: E402
 
 R = 0.0062                 # m, the bed's spheres (cases/packed-bed-pyrolysis-decoupled/in.fill)
@@ -78,7 +79,7 @@ class HotGasHeldHeat(unittest.TestCase):
         b2, _, _, _, steps2 = run_held(self.xdem, 0.001)
         dT = abs(b.mean_temperature()[0] - b2.mean_temperature()[0])
         dm = abs((m0 - b2.mass()[0]) - lost) / lost
-        print("hot gas held heat: %d steps (tol 0.01) vs %d (tol 0.001): mean T %.4f vs %.4f K (diff %.2e K), "
+        tu.report("hot gas held heat: %d steps (tol 0.01) vs %d (tol 0.001): mean T %.4f vs %.4f K (diff %.2e K), "
               "mass loss %.6e vs %.6e kg (rel diff %.2e); mass books %.1e, energy books %.1e"
               % (steps, steps2, b.mean_temperature()[0], b2.mean_temperature()[0], dT, lost, m0 - b2.mass()[0], dm,
                  abs(lost - released) / lost, abs(gap) / q_in))

@@ -54,9 +54,20 @@ def copy_case(dest):
                                                               "__pycache__"))
 
 
-def run_allrun(work, dem, cfd, bed):
+def settle_bed(top):
+    """The 30 spheres filled and settled once (1 rank) in top/fill: its restart file."""
+    fill = os.path.join(top, "fill")
+    os.makedirs(fill)
+    subprocess.run([os.path.join(xc.build_dir(), "bin", "liggghts-xdem"), "-in",
+                    os.path.join(xc.ROOT, "cases", "packed-bed-pyrolysis-decoupled", "in.fill"),
+                    "-var", "px", "1", "-var", "nparticles", str(NPARTICLES), "-log", "log.fill"],
+                   cwd=fill, stdout=subprocess.DEVNULL, stderr=subprocess.STDOUT, check=True, timeout=600)
+    return os.path.join(fill, "bed.restart")
+
+
+def run_allrun(work, dem, cfd, bed, settings=SET):
     env = dict(os.environ, XDEM_ROOT=xc.ROOT, XDEM_BUILD=xc.build_dir(), NP=str(dem), CFD_NP=str(cfd),
-               SET=SET, BED=bed, MECHS="gronli")
+               SET=settings, BED=bed, MECHS="gronli")
     return subprocess.run(["bash", "Allrun"], cwd=work, env=env, stdout=subprocess.PIPE,
                           stderr=subprocess.STDOUT, text=True, errors="replace", timeout=900)
 
@@ -66,14 +77,7 @@ class PyrolysisCaseReduced(unittest.TestCase):
     def setUpClass(cls):
         tu.require_binaries(*xc.BINARIES)
         top = tempfile.mkdtemp(prefix="xdem-pyrolysis-")
-        # one settled bed for all runs (1 rank)
-        fill = os.path.join(top, "fill")
-        os.makedirs(fill)
-        subprocess.run([os.path.join(xc.build_dir(), "bin", "liggghts-xdem"), "-in",
-                        os.path.join(xc.ROOT, "cases", "packed-bed-pyrolysis-decoupled", "in.fill"),
-                        "-var", "px", "1", "-var", "nparticles", str(NPARTICLES), "-log", "log.fill"],
-                       cwd=fill, stdout=subprocess.DEVNULL, stderr=subprocess.STDOUT, check=True, timeout=600)
-        bed = os.path.join(fill, "bed.restart")
+        bed = settle_bed(top)   # one settled bed for all runs
         cls.work = {}
         for k in RANKS:
             cls.work[k] = os.path.join(top, k, "packed-bed-pyrolysis")
@@ -187,18 +191,10 @@ class HotGas(unittest.TestCase):
     def setUpClass(cls):
         tu.require_binaries(*xc.BINARIES)
         top = tempfile.mkdtemp(prefix="xdem-pyrolysis-hot-")
-        fill = os.path.join(top, "fill")
-        os.makedirs(fill)
-        subprocess.run([os.path.join(xc.build_dir(), "bin", "liggghts-xdem"), "-in",
-                        os.path.join(xc.ROOT, "cases", "packed-bed-pyrolysis-decoupled", "in.fill"),
-                        "-var", "px", "1", "-var", "nparticles", str(NPARTICLES), "-log", "log.fill"],
-                       cwd=fill, stdout=subprocess.DEVNULL, stderr=subprocess.STDOUT, check=True, timeout=600)
+        bed = settle_bed(top)
         cls.work = os.path.join(top, "packed-bed-pyrolysis")
         copy_case(cls.work)
-        env = dict(os.environ, XDEM_ROOT=xc.ROOT, XDEM_BUILD=xc.build_dir(), NP="1", CFD_NP="1", SET=cls.SET,
-                   BED=os.path.join(fill, "bed.restart"), MECHS="gronli")
-        cls.proc = subprocess.run(["bash", "Allrun"], cwd=cls.work, env=env, stdout=subprocess.PIPE,
-                                  stderr=subprocess.STDOUT, text=True, errors="replace", timeout=900)
+        cls.proc = run_allrun(cls.work, 1, 1, bed, cls.SET)
 
     def test_runs_bounded_books_close(self):
         self.assertEqual(self.proc.returncode, 0, self.proc.stdout[-3000:])
