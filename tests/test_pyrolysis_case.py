@@ -184,8 +184,8 @@ class HotGas(unittest.TestCase):
     """The reported failure: wet beech at 300 K under 1000 K nitrogen, 150 s.  With the
     defaults (fluid step 1 s, linearUpwind enthalpy) the gas went below 200 K from fluid step
     3 and the run stopped at step 5 (the particle got -1.4e5 W held); with fluid steps of
-    0.2 s and upwind enthalpy (README "Limits") it runs, bounded."""
-    SET = "T_start=1000 T_end=1000 t_ramp=1 t_end=150 every=2 h_upwind=1 write_every=150"
+    0.2 s and a bounded (TVD) enthalpy scheme (README "Limits") it runs."""
+    SET = "T_start=1000 T_end=1000 t_ramp=1 t_end=150 every=2 h_bounded=1 write_every=150"
 
     @classmethod
     def setUpClass(cls):

@@ -107,7 +107,7 @@ def write_cfd(cfd, p, species, cfd_ranks):
     foamcase.write(cfd, "fvSchemes", foamcase.FV_SCHEMES.replace(
         "div(phi,U) Gauss limitedLinearV 1;",
         "div(phi,U) Gauss upwind; div(phi,h) Gauss %s; div(phi,Yi) Gauss upwind;"
-        % ("upwind" if p["h_upwind"] else "linearUpwind grad(h)")))
+        % ("limitedLinear 1" if p["h_bounded"] else "linearUpwind grad(h)")))
     # p to 1e-13 Pa in every corrector (relTol 0): the gas mass closes to ~1e-12 of the
     # release, and the intermediate correctors do not stop at 1 % of a residual that depends
     # on the decomposition (with relTol 0.01, 1 x 2 ranks differed from 1 x 1 by 4e-6 of the
