@@ -54,6 +54,21 @@ def copy_case(dest):
                                                               "__pycache__"))
 
 
+def case_plot():
+    """The case's plot.py by its path: other cases have a plot.py (and packed-bed-heating a
+    setup_cfd.py) too, and whichever test imported its own first would win a plain import
+    (-k reaction ran into that).  plot.py imports this case's setup_cfd from sys.path[0]."""
+    spec = importlib.util.spec_from_file_location("pyrolysis_plot", os.path.join(CASE, "plot.py"))
+    plot = importlib.util.module_from_spec(spec)
+    other = sys.modules.pop("setup_cfd", None)
+    try:
+        spec.loader.exec_module(plot)
+    finally:
+        if other is not None:
+            sys.modules["setup_cfd"] = other
+    return plot
+
+
 def settle_bed(top):
     """The 30 spheres filled and settled once (1 rank) in top/fill: its restart file."""
     fill = os.path.join(top, "fill")
@@ -85,7 +100,7 @@ class PyrolysisCaseReduced(unittest.TestCase):
         with concurrent.futures.ThreadPoolExecutor(max_workers=len(RANKS)) as ex:
             futs = {k: ex.submit(run_allrun, cls.work[k], d, c, bed) for k, (d, c) in RANKS.items()}
             cls.proc = {k: f.result() for k, f in futs.items()}
-        import plot   # the case's balances (plot.py), on the serial run
+        plot = case_plot()   # the case's balances, on the serial run
         cls.b = {k: plot.balances(os.path.join(w, "run-gronli")) for k, w in cls.work.items()
                  if cls.proc[k].returncode == 0}
 
@@ -201,10 +216,7 @@ class HotGas(unittest.TestCase):
         run = os.path.join(self.work, "run-gronli")
         with open(os.path.join(run, "cfd", "log.xdemFoam"), errors="replace") as f:
             self.assertNotIn("out of temperature range", f.read())   # gas within [200, 5000] K
-        spec = importlib.util.spec_from_file_location("pyrolysis_plot", os.path.join(CASE, "plot.py"))
-        plot = importlib.util.module_from_spec(spec)   # the case's plot.py (other cases have one too)
-        spec.loader.exec_module(plot)
-        b = plot.balances(run)
+        b = case_plot().balances(run)
         self.assertEqual(len(b["bed"]), 750)          # 150 s in fluid steps of 0.2 s
         self.assertGreater(b["lost"], 0.05 * b["bed"][0, 1])   # dries (10 % water) and pyrolyses
         # the same books as the reduced run, same round-off arguments
