@@ -19,6 +19,7 @@ import json
 import os
 import shutil
 import subprocess
+import sys
 import tempfile
 import unittest
 
@@ -33,13 +34,23 @@ PARTICLE_COLUMNS = ("time", "T_surface", "T_center", "T_mean", "mass", "energy",
 
 
 def load_case_module(case_dir, name="plot"):
-    """Import a case's script (e.g. its plot.py) under a name of its own: several cases have a
-    plot.py, and a plain `import plot` would hand every test the first one imported."""
+    """Import a case's script (e.g. its plot.py) under a name of its own, with the case's own
+    sibling modules (e.g. setup_cfd.py): several cases have a plot.py and a setup_cfd.py, and a
+    plain import would hand every test the first one imported."""
     path = os.path.join(case_dir, name + ".py")
     unique = os.path.basename(os.path.normpath(case_dir)).replace("-", "_") + "_" + name
-    spec = importlib.util.spec_from_file_location(unique, path)
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
+    siblings = [f[:-3] for f in os.listdir(case_dir) if f.endswith(".py")]
+    saved = {m: sys.modules.pop(m) for m in siblings if m in sys.modules}
+    sys.path.insert(0, case_dir)
+    try:
+        spec = importlib.util.spec_from_file_location(unique, path)
+        module = importlib.util.module_from_spec(spec)
+        spec.loader.exec_module(module)
+    finally:
+        sys.path.remove(case_dir)
+        for m in siblings:
+            sys.modules.pop(m, None)
+        sys.modules.update(saved)
     return module
 
 
