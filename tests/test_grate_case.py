@@ -75,7 +75,10 @@ class GrateCase(unittest.TestCase):
             self.assertLess(err.max(), 1e-12, name)
             self.assertGreater(th["m_in"][-1], th["m_in"][0], name + ": the chute fed nothing")
             self.assertGreater(th["n_out"][-1], 0, name + ": nothing left through the outlet")
-            self.assertGreater(th["m_rel"][-1], 0.0, name + ": nothing released")
+            # In 2 s no particle reaches the drying temperature (373.15 K) and Groenli's
+            # reactions are dormant below 332 K (exactly zero, doc/mechanism.md): the release
+            # may be 0 but never negative; the full case's release is in its README.
+            self.assertGreaterEqual(th["m_rel"].min(), 0.0, name + ": negative release")
         tu.report("grate-furnace (reduced): max mass error %.1e of the fuel" %
                   max(np.abs(self.thermo(n)["m_err"] / self.thermo(n)["m_in"]).max() for n in self.runs))
 
